@@ -2,13 +2,17 @@
 //!
 //! Units are SI throughout: metres, seconds, kilograms, pascals. Gravity points along -z.
 
+pub mod bubbles;
 pub mod emitters;
 pub mod kernel;
 pub mod liquid;
+pub mod nucleation;
 pub mod params;
+pub mod random;
 pub mod reduce;
 pub mod solids;
 pub mod store;
+pub mod transfer;
 pub mod world;
 
 pub use glam::{DQuat, DVec3};

@@ -55,6 +55,11 @@ pub struct LiquidParams {
     pub surface_tension: SurfaceTension,
     /// Diffusivity of the dissolved gas [m^2/s] (eq. (8)); 0 = no diffusion.
     pub gas_diffusivity: f64,
+    /// Dissolved gas the liquid holds in equilibrium with the air (same unit as the gas): only
+    /// the excess G - G_sat feeds nucleation, growth and degassing. 0 as in the paper.
+    pub gas_saturation: f64,
+    /// Rate [1/s] at which the free surface loses its excess gas to the air; 0 = none (paper).
+    pub degassing_rate: f64,
 }
 
 impl LiquidParams {
@@ -112,4 +117,124 @@ pub struct WorldParams {
     pub sort_interval: usize,
     pub threads: usize,
     pub seed: u64,
+    /// Discrete bubbles and foam (section 3); `None` = liquid only.
+    pub bubbles: Option<BubbleParams>,
+}
+
+/// Drag law of a bubble in a fluid.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DragLaw {
+    /// Eqs. (4)-(6): Stokes drag 6 pi r mu u below `switch_reynolds`, 0.5 C_d rho pi r^2 u^2
+    /// above. The printed switch at Re = 1 makes the drag drop 24/C_d-fold (120-fold for
+    /// C_d = 0.2) as Re crosses 1; the default switch is where both laws give the same force,
+    /// Re = 24 / C_d, so the drag is continuous and equals eq. (5) below Re = 1 and eq. (6)
+    /// above Re = 24 / C_d.
+    Cleary2008 { coefficient: f64, switch_reynolds: f64 },
+    /// Schiller & Naumann (1933): C_d = 24/Re (1 + 0.15 Re^0.687), 0.44 above Re = 1000.
+    SchillerNaumann,
+    /// Tomiyama, Kataoka, Zun & Sakaguchi (1998), contaminated system:
+    /// C_d = max(24/Re (1 + 0.15 Re^0.687), 8/3 Eo/(Eo + 4)).
+    TomiyamaContaminated,
+}
+
+/// Nucleation sites on solid surfaces (section 3.4).
+#[derive(Clone, Debug)]
+pub struct NucleationParams {
+    /// Sites per unit area of solid surface [1/m^2]; 0 = none.
+    pub site_density: f64,
+    /// Critical radius of released bubbles, drawn uniformly in [min, max] per bubble [m].
+    pub min_radius: f64,
+    pub max_radius: f64,
+    /// Names of the solids that carry sites; empty = all.
+    pub solids: Vec<String>,
+}
+
+/// A region that releases bubbles at random (the tank bottom of Fig. 3); their gas comes from
+/// outside the liquid and counts as brought in by an emitter.
+#[derive(Clone, Debug)]
+pub struct BubbleSource {
+    pub min: DVec3,
+    pub max: DVec3,
+    /// Bubbles per second.
+    pub rate: f64,
+    pub min_radius: f64,
+    pub max_radius: f64,
+    pub start: f64,
+    pub stop: f64,
+}
+
+/// Discrete bubbles and foam: Table 1 and what the paper leaves implicit, in SI.
+#[derive(Clone, Debug)]
+pub struct BubbleParams {
+    /// Density of the gas in a bubble [kg/m^3] (CO2 at 1 atm, 20 C: 1.84).
+    pub gas_density: f64,
+    /// Dynamic viscosity of the liquid seen by the drag [Pa s] (the physical value; the SPH
+    /// viscosity is a numerical one at the particle resolution).
+    pub liquid_viscosity: f64,
+    /// Surface tension of the liquid [N/m] (Tomiyama's Eotvos number).
+    pub surface_tension: f64,
+    pub air_density: f64,
+    pub air_viscosity: f64,
+    pub drag: DragLaw,
+    /// Added-mass coefficient of a sphere (0.5): the displaced fluid's share of the inertia.
+    pub added_mass: f64,
+    /// Table 1 "collision coefficient": the coefficient of restitution of a normal collision.
+    pub restitution: f64,
+    /// Spring constants of eq. (1) in compression (collision) and tension (cohesion) [N/m].
+    pub collision_stiffness: f64,
+    pub cohesion_stiffness: f64,
+    /// Largest tension a dry-foam bond carries before it breaks [N].
+    pub bond_strength: f64,
+    /// Dry bubbles also cohere to solid walls.
+    pub wall_cohesion: bool,
+    /// Per-contact probability rates [1/s].
+    pub coalescence_rate: f64,
+    pub splitting_rate: f64,
+    /// Smallest daughter radius a split may make [m].
+    pub min_split_radius: f64,
+    /// Half-life of dry-foam bubbles [s]; 0 = they never burst.
+    pub burst_half_life: f64,
+    /// Table 1 "bubble growth": bubbles absorb dissolved gas.
+    pub growth: bool,
+    /// Liquid fraction below which a wet bubble turns dry, and above which a dry one turns wet.
+    pub dry_below: f64,
+    pub wet_above: f64,
+    /// Two-way coupling: the drag's reaction acts on the liquid (momentum conserving).
+    pub two_way_coupling: bool,
+    /// Hindered drag in swarms (Richardson & Zaki 1954): the drag is multiplied by
+    /// (1 - alpha)^(1 - n), alpha the local gas fraction; 0 = off.
+    pub hindered_exponent: f64,
+    pub nucleation: NucleationParams,
+    pub sources: Vec<BubbleSource>,
+}
+
+impl Default for BubbleParams {
+    /// Table 1's beer values where it gives them.
+    fn default() -> Self {
+        BubbleParams {
+            gas_density: 1.84,
+            liquid_viscosity: 1.0e-3,
+            surface_tension: 0.042,
+            air_density: 1.2,
+            air_viscosity: 1.8e-5,
+            drag: DragLaw::Cleary2008 { coefficient: 0.2, switch_reynolds: 120.0 },
+            added_mass: 0.5,
+            restitution: 0.25,
+            collision_stiffness: 0.01,
+            cohesion_stiffness: 0.01,
+            bond_strength: 2e-5,
+            wall_cohesion: true,
+            coalescence_rate: 0.0,
+            splitting_rate: 0.0,
+            min_split_radius: 0.2e-3,
+            burst_half_life: 0.0,
+            growth: true,
+            dry_below: 0.35,
+            wet_above: 0.55,
+            two_way_coupling: false,
+            hindered_exponent: 0.0,
+            nucleation: NucleationParams { site_density: 5.0e4, min_radius: 0.4e-3, max_radius: 0.5e-3, solids: Vec::new() },
+            sources: Vec::new(),
+        }
+    }
 }

@@ -8,12 +8,23 @@
 //!  5. divergence-free solve (DFSPH) on the current velocities;
 //!  6. non-pressure accelerations (gravity, viscosity, surface tension) -> predicted v*;
 //!  7. pressure: DFSPH constant-density solve, or the WCSPH equation of state and force;
-//!  8. guided stream particles keep their nozzle velocity; dissolved gas diffuses (eq. (8));
-//!  9. advect positions; move bodies; emit; remove particles that left the domain.
+//!  8. guided stream particles keep their nozzle velocity; dissolved gas diffuses (eq. (8)) and
+//!     the free surface degasses;
+//!  9. bubbles (`bubble_stage`): liquid fraction and velocity at each bubble, wet/dry; gas to
+//!     nucleation sites and growing bubbles (sinks N_a, E_a); sites and sources release
+//!     bubbles; pairs and bonds; sub-stepped motion (eqs. (1)-(10)); coalescence, splitting,
+//!     bursting; then the commit point where bubbles are added and removed;
+//! 10. advect positions; move bodies; emit; remove particles that left the domain.
 //! Nothing in a stage depends on the thread count: per-particle kernels only gather from their
 //! neighbours, and every sum is a fixed-chunk reduction (`reduce`).
 
+use crate::bubbles::contacts::{self, Pairs};
+use crate::bubbles::motion::{self, Model, Surroundings};
+use crate::bubbles::{foam, radius_of, volume_of, BubbleParticles};
 use crate::emitters::Pour;
+use crate::nucleation::{self, Sites};
+use crate::random::{self, stream};
+use crate::transfer;
 use crate::kernel::Kernel;
 use crate::liquid::dfsph::{self, Mode, SolveSettings};
 use crate::liquid::{self, forces, wcsph, Ctx, LiquidParticles, Scratch};
@@ -44,9 +55,25 @@ pub struct Counters {
     pub worst_density_error: f64,
     /// Steps whose constant-density solve stopped at `max_iterations` above the tolerance.
     pub steps_over_tolerance: u64,
-    /// Gas brought in by emitters, and carried out by removed particles [m^3 at 1 atm].
+    /// Gas brought in by emitters (liquid and bubble sources), and carried out by removed
+    /// liquid particles [m^3 at 1 atm].
     pub gas_emitted: f64,
     pub gas_removed: f64,
+    /// Dissolved gas at the start [m^3 at 1 atm].
+    pub gas_initial: f64,
+    /// Gas given to the air: burst bubbles, degassing, bubbles that left the domain.
+    pub gas_released: f64,
+    pub gas_burst: f64,
+    pub gas_degassed: f64,
+    /// Bubbles released by nucleation sites and by sources.
+    pub nucleated: u64,
+    pub sourced: u64,
+    pub burst: u64,
+    pub coalesced: u64,
+    pub split: u64,
+    pub bubbles_escaped: u64,
+    /// Bubble sub-steps of the last step.
+    pub bubble_substeps: usize,
 }
 
 pub struct World {
@@ -72,6 +99,13 @@ pub struct World {
     pool: std::sync::Arc<rayon::ThreadPool>,
     /// Whether density/alpha/pressure in `scratch` belong to the current positions.
     fresh: bool,
+    pub bubbles: BubbleParticles,
+    pub sites: Sites,
+    /// Dry-foam bonds that held at the end of the last step (sorted id pairs).
+    pub bonds: Vec<(u64, u64)>,
+    bubble_grid: Option<Grid>,
+    bubble_pairs: Pairs,
+    next_bubble_id: u64,
 }
 
 impl World {
@@ -111,9 +145,21 @@ impl World {
             next_id: 0,
             pool,
             fresh: false,
+            bubbles: BubbleParticles::default(),
+            sites: Sites::default(),
+            bonds: Vec::new(),
+            bubble_grid: None,
+            bubble_pairs: Pairs::default(),
+            next_bubble_id: 0,
             params,
         };
         world.fill_blocks();
+        world.counters.gas_initial = world.gas_dissolved();
+        if let Some(bp) = &world.params.bubbles {
+            let shapes: Vec<_> = world.params.solids.iter().map(|s| (s.name.clone(), s.shape.clone())).collect();
+            let domain = (world.params.domain_min, world.params.domain_max);
+            world.sites = nucleation::place(&bp.nucleation, &world.solids, &shapes, world.params.seed, domain, world.kernel.support());
+        }
         Ok(world)
     }
 
@@ -334,7 +380,14 @@ impl World {
                 self.params.liquid.spacing(),
             );
         }
-        // 9. advect, move bodies, emit, remove
+        if self.params.liquid.degassing_rate > 0.0 {
+            self.degas(dt);
+        }
+        // 9. bubbles
+        if self.params.bubbles.is_some() {
+            self.bubble_stage(dt);
+        }
+        // 10. advect, move bodies, emit, remove
         {
             let (x, v) = (&mut self.liquid.x, &self.liquid.v);
             x.par_iter_mut().zip(v.par_iter()).for_each(|(xi, &vi)| *xi += dt * vi);
@@ -357,6 +410,271 @@ impl World {
         self.counters.last_dt = dt;
         self.fresh = false;
         Ok(dt)
+    }
+
+    /// Free-surface degassing: a particle loses its excess gas at `degassing_rate` times its
+    /// surface weight, clamp((0.95 - rho~) / 0.25, 0, 1) (0 inside the liquid, where the
+    /// normalised density including the walls is 1; 1 at a free surface, where it is about
+    /// 0.6-0.7). The gas goes to the air.
+    fn degas(&mut self, dt: f64) {
+        let rate = self.params.liquid.degassing_rate;
+        let sat = self.params.liquid.gas_saturation;
+        let rho = &self.scratch.density;
+        let lost: Vec<f64> = self
+            .liquid
+            .gas
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, g)| {
+                let w = ((0.95 - rho[i]) / 0.25).clamp(0.0, 1.0);
+                if w <= 0.0 || *g <= sat {
+                    return 0.0;
+                }
+                let d = (*g - sat) * random::chance(rate * w, dt);
+                *g -= d;
+                d
+            })
+            .collect();
+        let total = reduce::sum(lost.len(), |i| lost[i]) * self.particle_volume;
+        self.counters.gas_degassed += total;
+        self.counters.gas_released += total;
+    }
+
+    /// Stage 9: everything the bubbles do in one step (see the module comment for the order).
+    fn bubble_stage(&mut self, dt: f64) {
+        let Some(bp) = self.params.bubbles.as_ref() else { return };
+        let seed = self.params.seed;
+        let step = self.counters.steps;
+        let h = self.kernel.support();
+        let d_gas = self.params.liquid.gas_diffusivity;
+        let v0 = self.particle_volume;
+        // Bubble grid: cells of at least the largest contact reach; re-sort bubbles in Z-order.
+        let r_max = reduce::max(self.bubbles.len(), 0.0, |i| radius_of(self.bubbles.gas[i]));
+        let v_max = reduce::max(self.bubbles.len(), 0.0, |i| self.bubbles.v[i].length());
+        let bond_reach = if bp.cohesion_stiffness > 0.0 { bp.bond_strength / bp.cohesion_stiffness } else { 0.0 };
+        let skin = (2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max).max(bond_reach.min(2.0 * r_max));
+        let (lo, hi) = (self.params.domain_min, self.params.domain_max);
+        let want_cell = (2.0 * r_max + skin).max((hi - lo).max_element() / 256.0).max(1e-5);
+        let rebuild = match &self.bubble_grid {
+            None => true,
+            Some(g) => g.cell_size() < want_cell || g.cell_size() > 3.0 * want_cell,
+        };
+        if rebuild {
+            self.bubble_grid = Grid::new(lo, hi, 1.5 * want_cell).ok();
+        }
+        let Some(bgrid) = self.bubble_grid.as_mut() else { return };
+        if !self.bubbles.is_empty() {
+            bgrid.build(&self.bubbles.x);
+            let perm = bgrid.sorted_permutation().to_vec();
+            self.bubbles.permute(&perm);
+            bgrid.assume_sorted();
+        }
+        let n = self.bubbles.len();
+        // What the liquid says at each bubble.
+        let lq = transfer::Liquid { kernel: &self.kernel, grid: &self.grid, x: &self.liquid.x, volume: v0, saturation: self.params.liquid.gas_saturation };
+        let samples: Vec<transfer::Sample> =
+            self.bubbles.x.par_iter().map(|&x| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x)).collect();
+        let solids = &self.solids;
+        let phi: Vec<f64> = (0..n).into_par_iter().map(|i| samples[i].shepard + solids.contact(self.bubbles.x[i]).psi).collect();
+        foam::update_state(&mut self.bubbles.dry, &phi, bp);
+        let mut env = Surroundings {
+            immersion: phi.iter().map(|&f| foam::immersion(f)).collect(),
+            fluid_velocity: samples.iter().map(|s| s.velocity).collect(),
+            drag_factor: vec![1.0; n],
+        };
+        if bp.hindered_exponent > 0.0 && n > 0 {
+            if let Ok(mut g) = Grid::new(lo, hi, h) {
+                g.build(&self.bubbles.x);
+                let (x, gas) = (&self.bubbles.x, &self.bubbles.gas);
+                let k = &self.kernel;
+                let e = bp.hindered_exponent;
+                env.drag_factor = (0..n)
+                    .into_par_iter()
+                    .map(|i| {
+                        let mut alpha = 0.0;
+                        g.for_each_neighbor(x[i], x, h, None, |j, d| alpha += gas[j] * k.w(d.length()));
+                        (1.0 - alpha.min(0.9)).powf(1.0 - e)
+                    })
+                    .collect();
+            }
+        }
+        // Gas to sites and growing bubbles: one draw from the liquid for all consumers.
+        let n_sites = self.sites.len();
+        let site_world: Vec<(DVec3, DVec3)> =
+            (0..n_sites).map(|k| solids.to_world(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k])).collect();
+        let mut at: Vec<DVec3> = Vec::with_capacity(n_sites + n);
+        let mut want: Vec<f64> = Vec::with_capacity(n_sites + n);
+        let mut site_velocity = vec![DVec3::ZERO; n_sites];
+        if d_gas > 0.0 {
+            let site_samples: Vec<transfer::Sample> =
+                site_world.par_iter().map(|&(x, _)| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x)).collect();
+            for (k, s) in site_samples.iter().enumerate() {
+                at.push(site_world[k].0);
+                // A site under liquid: the liquid fills at least a fifth of its kernel.
+                let wet = s.shepard > 0.2;
+                want.push(if wet { nucleation::collection_rate(self.sites.critical_radius[k], d_gas, s.excess) * dt } else { 0.0 });
+                site_velocity[k] = s.velocity;
+            }
+            for i in 0..n {
+                at.push(self.bubbles.x[i]);
+                let r = radius_of(self.bubbles.gas[i]);
+                // Growth: the diffusive flux to a sphere, 4 pi r D (G - G_sat), on the part of
+                // the bubble in the liquid.
+                let grow = bp.growth && !self.bubbles.dry[i];
+                want.push(if grow { 4.0 * std::f64::consts::PI * r * d_gas * samples[i].excess * env.immersion[i] * dt } else { 0.0 });
+            }
+        }
+        let mut spawn: Vec<(DVec3, DVec3, f64)> = Vec::new();
+        if !at.is_empty() {
+            let got = transfer::take(&lq, &mut self.liquid.gas, &at, &want);
+            for k in 0..n_sites {
+                self.sites.collected[k] += got[k];
+                let r = self.sites.critical_radius[k];
+                let v = volume_of(r);
+                if self.sites.collected[k] >= v {
+                    self.sites.collected[k] -= v;
+                    let (x, nrm) = site_world[k];
+                    spawn.push((x + nrm * (1.001 * r), site_velocity[k], v));
+                    self.sites.released[k] += 1;
+                    self.sites.critical_radius[k] = nucleation::critical_radius(&bp.nucleation, seed, k as u64, self.sites.released[k]);
+                    self.counters.nucleated += 1;
+                }
+            }
+            for i in 0..n {
+                self.bubbles.gas[i] += got[n_sites + i];
+            }
+        }
+        // Sources: a Poisson-like count per step (the expected count rounded at random).
+        let t = self.time;
+        for (k, src) in bp.sources.iter().enumerate() {
+            if t + dt <= src.start || t >= src.stop {
+                continue;
+            }
+            let span = (t + dt).min(src.stop) - t.max(src.start);
+            let count = (src.rate * span + random::uniform(seed, stream::SOURCE, k as u64, step, 0)).floor() as u64;
+            for m in 0..count {
+                let u = |c: u64| random::uniform(seed, stream::SOURCE, k as u64, step, 1 + 4 * m + c);
+                let x = src.min + (src.max - src.min) * DVec3::new(u(0), u(1), u(2));
+                let r = src.min_radius + (src.max_radius - src.min_radius) * u(3);
+                let v = volume_of(r);
+                spawn.push((x, DVec3::ZERO, v));
+                self.counters.gas_emitted += v;
+                self.counters.sourced += 1;
+            }
+        }
+        // Pairs, bonds, wall bonds.
+        let radius: Vec<f64> = self.bubbles.gas.par_iter().map(|&g| radius_of(g)).collect();
+        if n > 0 {
+            let bgrid = self.bubble_grid.as_ref().expect("built above");
+            contacts::build(&mut self.bubble_pairs, bgrid, &self.bubbles.x, &radius, &self.bubbles.dry, &self.bubbles.id, &self.bonds, skin);
+            let (x, dry) = (&self.bubbles.x, &self.bubbles.dry);
+            let cohere = bp.wall_cohesion;
+            self.bubbles.wall_bond.par_iter_mut().enumerate().for_each(|(i, wb)| {
+                if !dry[i] || !cohere {
+                    *wb = false;
+                } else if !*wb {
+                    let mut touching = false;
+                    solids.surfaces_near(x[i], radius[i], |_, _, _, _| touching = true);
+                    *wb = touching;
+                }
+            });
+            let model = Model::new(bp, self.params.gravity, self.params.liquid.rest_density);
+            let rep = motion::advance(&mut self.bubbles, &radius, &mut self.bubble_pairs, Some(solids), &env, &model, dt, None, 10_000);
+            self.counters.bubble_substeps = rep.substeps;
+            if bp.two_way_coupling {
+                // The drag's reaction, spread over the liquid within the support by kernel
+                // weight: sum_b m_p dv_b = -J exactly.
+                let m_p = v0 * self.params.liquid.rest_density;
+                let (g, xl, k) = (&self.grid, &self.liquid.x, &self.kernel);
+                for i in 0..n {
+                    let j = rep.liquid_impulse[i];
+                    if j == DVec3::ZERO || samples[i].shepard <= 0.0 {
+                        continue;
+                    }
+                    let mut wsum = 0.0;
+                    g.for_each_neighbor(self.bubbles.x[i], xl, h, None, |_, d| wsum += k.w(d.length()));
+                    if wsum <= 0.0 {
+                        continue;
+                    }
+                    let vl = &mut self.liquid.v;
+                    g.for_each_neighbor(self.bubbles.x[i], xl, h, None, |b, d| {
+                        vl[b] -= j * (k.w(d.length()) / (wsum * m_p));
+                    });
+                }
+            }
+            self.bonds = contacts::surviving_bonds(&self.bubble_pairs, &self.bubbles.id, &self.bubbles.dry);
+            // Coalescence, splitting, bursting: the commit point.
+            let events = foam::events(&self.bubbles, &radius, &self.bubble_pairs, bp, seed, step, dt);
+            let applied = foam::apply(&mut self.bubbles, &events, &mut self.next_bubble_id);
+            self.counters.burst += applied.burst;
+            self.counters.coalesced += applied.merged;
+            self.counters.split += applied.split;
+            self.counters.gas_burst += applied.gas_burst;
+            self.counters.gas_released += applied.gas_burst;
+            // Bubbles that left the domain give their gas to the air.
+            let keep: Vec<bool> = self.bubbles.x.iter().map(|&x| self.inside_domain(x)).collect();
+            if keep.iter().any(|k| !k) {
+                for (i, k) in keep.iter().enumerate() {
+                    if !k {
+                        self.counters.gas_released += self.bubbles.gas[i];
+                        self.counters.bubbles_escaped += 1;
+                    }
+                }
+                self.bubbles.retain(&keep);
+            }
+        }
+        for (x, v, gas) in spawn {
+            self.bubbles.push(self.next_bubble_id, x, v, gas, 0.0, false, false);
+            self.next_bubble_id += 1;
+        }
+    }
+
+    /// Gas in bubbles [m^3 at 1 atm].
+    pub fn gas_in_bubbles(&self) -> f64 {
+        self.bubbles.gas.iter().sum()
+    }
+    /// Gas collected at nucleation sites towards their next bubble [m^3 at 1 atm].
+    pub fn gas_at_sites(&self) -> f64 {
+        self.sites.collected.iter().sum()
+    }
+    /// All gas the run accounts for: dissolved, at sites, in bubbles, released to the air and
+    /// carried out of the domain. Equals `gas_initial + gas_emitted` (to rounding).
+    pub fn gas_total(&self) -> f64 {
+        self.gas_dissolved() + self.gas_at_sites() + self.gas_in_bubbles() + self.counters.gas_released + self.counters.gas_removed
+    }
+
+    /// Summary of the foam for stats: wet and dry counts, the head (1st percentile of the
+    /// dry bubbles' bottoms and 99th of their tops, along -gravity), mean and largest diameter.
+    pub fn foam_summary(&self) -> FoamSummary {
+        let up = {
+            let g = self.params.gravity;
+            if g.length() > 0.0 {
+                -g.normalize()
+            } else {
+                DVec3::Z
+            }
+        };
+        let b = &self.bubbles;
+        let n = b.len();
+        let dry = b.dry.iter().filter(|d| **d).count();
+        let r: Vec<f64> = b.gas.iter().map(|&g| radius_of(g)).collect();
+        let mut tops: Vec<f64> = (0..n).filter(|&i| b.dry[i]).map(|i| b.x[i].dot(up) + r[i]).collect();
+        let mut bottoms: Vec<f64> = (0..n).filter(|&i| b.dry[i]).map(|i| b.x[i].dot(up) - r[i]).collect();
+        let pct = |v: &mut Vec<f64>, q: f64| -> f64 {
+            if v.is_empty() {
+                return f64::NAN;
+            }
+            v.sort_by(|a, b| a.total_cmp(b));
+            v[((v.len() - 1) as f64 * q).round() as usize]
+        };
+        FoamSummary {
+            wet: n - dry,
+            dry,
+            head_top: pct(&mut tops, 0.99),
+            head_bottom: pct(&mut bottoms, 0.01),
+            mean_diameter: if n > 0 { 2.0 * r.iter().sum::<f64>() / n as f64 } else { f64::NAN },
+            max_diameter: if n > 0 { 2.0 * r.iter().cloned().fold(0.0, f64::max) } else { f64::NAN },
+        }
     }
 
     fn update_neighbors(&mut self, sort: bool) {
@@ -468,6 +786,17 @@ impl World {
             }),
         }
     }
+}
+
+/// What `World::foam_summary` reports.
+#[derive(Clone, Debug)]
+pub struct FoamSummary {
+    pub wet: usize,
+    pub dry: usize,
+    pub head_top: f64,
+    pub head_bottom: f64,
+    pub mean_diameter: f64,
+    pub max_diameter: f64,
 }
 
 fn ctx<'a>(

@@ -17,6 +17,8 @@ pub fn liquid(r: f64, pressure: PressureSolver) -> LiquidParams {
         wall_viscosity: 0.0,
         surface_tension: SurfaceTension::None,
         gas_diffusivity: 0.0,
+        gas_saturation: 0.0,
+        degassing_rate: 0.0,
     }
 }
 
@@ -56,5 +58,6 @@ pub fn column(r: f64, size: DVec3, pressure: PressureSolver, threads: usize) -> 
         sort_interval: 1,
         threads,
         seed: 0,
+        bubbles: None,
     }
 }

@@ -218,6 +218,8 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
         wall_viscosity: l.wall_viscosity.si(),
         surface_tension,
         gas_diffusivity: l.gas_diffusivity.si(),
+        gas_saturation: 0.0,
+        degassing_rate: 0.0,
     };
     let spacing = liquid.spacing();
     let support = liquid.support();
@@ -326,6 +328,7 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
         sort_interval: s.simulation.sort_interval,
         threads,
         seed: seed.unwrap_or(s.simulation.seed),
+        bubbles: None,
     })
 }
 

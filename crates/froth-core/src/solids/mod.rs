@@ -317,6 +317,47 @@ impl Solids {
         moved
     }
 
+    /// Calls `f(body, phi, normal, body_velocity)` for every solid surface within `reach` of
+    /// `x` (phi: signed distance, normal: unit, out of the solid, world frame). `reach` is at
+    /// most the kernel support (the bodies' bounds are padded by it). Used by bubble contacts.
+    #[inline]
+    pub fn surfaces_near(&self, x: DVec3, reach: f64, mut f: impl FnMut(usize, f64, DVec3, DVec3)) {
+        let reach = reach.min(self.tables.support());
+        for (k, b) in self.bodies.iter().enumerate() {
+            let xl = b.to_local(x);
+            if xl.cmplt(b.lo).any() || xl.cmpgt(b.hi).any() {
+                continue;
+            }
+            for p in &b.primitives {
+                let d = p.distance(xl);
+                if d.phi < reach {
+                    f(k, d.phi, b.pose.1 * d.normal, b.velocity_at(x));
+                }
+            }
+        }
+    }
+
+    /// Signed distance and outward normal of body `body` in its own frame (for placing
+    /// nucleation sites on its surface).
+    pub fn local_distance(&self, body: usize, xl: DVec3) -> (f64, DVec3) {
+        let b = &self.bodies[body];
+        let mut best = (f64::INFINITY, DVec3::Z);
+        for p in &b.primitives {
+            let d = p.distance(xl);
+            if d.phi < best.0 {
+                best = (d.phi, d.normal);
+            }
+        }
+        best
+    }
+
+    /// World position and normal of a point given in body `body`'s frame, at its current pose.
+    #[inline]
+    pub fn to_world(&self, body: usize, xl: DVec3, nl: DVec3) -> (DVec3, DVec3) {
+        let b = &self.bodies[body];
+        (b.pose.0 + b.pose.1 * xl, b.pose.1 * nl)
+    }
+
     /// Signed distance from the nearest solid surface (for tests and fills).
     pub fn distance(&self, x: DVec3) -> f64 {
         let mut best = f64::INFINITY;

@@ -1,0 +1,50 @@
+//! Discrete bubbles (section 3): spheres of gas that collide, feel buoyancy and drag, grow by
+//! absorbing dissolved gas, and form wet and dry foam.
+//!
+//! A bubble's state is its gas volume (m^3 at 1 atm, the unit of all gas in froth), position,
+//! velocity, age and wet/dry flag; its radius follows from the gas volume, r = (3 V / 4 pi)^(1/3)
+//! (bubbles are not compressed by the hydrostatic pressure: 10 cm of beer is 1 % of an
+//! atmosphere). Bubbles have their own neighbour search (`contacts`): their radii differ from
+//! the liquid particles' and from each other by ten times and more.
+//!
+//! Modules, one per mechanism: `drag` (eqs. (4)-(6)), `collision` (eqs. (1), (2), (7)),
+//! `motion` (eqs. (3), (9), (10): forces and the sub-stepped, drag-implicit integration),
+//! `contacts` (pairs and dry-foam bonds), `foam` (wet/dry, coalescence, splitting, bursting).
+
+pub mod collision;
+pub mod contacts;
+pub mod drag;
+pub mod foam;
+pub mod motion;
+
+use std::f64::consts::PI;
+
+crate::particle_store! {
+    /// Bubbles: the state that survives from one step to the next.
+    pub struct BubbleParticles {
+        /// Stable id, unique over the run (a coalesced bubble keeps the larger one's id).
+        pub id: u64,
+        pub x: glam::DVec3,
+        pub v: glam::DVec3,
+        /// Gas volume [m^3 at 1 atm].
+        pub gas: f64,
+        /// Time since the bubble was released [s].
+        pub age: f64,
+        /// In dry foam above the liquid (true) or wet, in the liquid (false).
+        pub dry: bool,
+        /// Bonded to a solid wall (dry foam sticking to the glass).
+        pub wall_bond: bool,
+    }
+}
+
+/// Radius of a sphere of volume `v`.
+#[inline]
+pub fn radius_of(v: f64) -> f64 {
+    (3.0 * v / (4.0 * PI)).cbrt()
+}
+
+/// Volume of a sphere of radius `r`.
+#[inline]
+pub fn volume_of(r: f64) -> f64 {
+    4.0 / 3.0 * PI * r * r * r
+}
