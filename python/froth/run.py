@@ -28,7 +28,24 @@ STATS_COLUMNS = [
     "density_iterations",
     "divergence_iterations",
     "steps_over_tolerance",
+    "n_bubbles_wet",
+    "n_bubbles_dry",
+    "n_nucleated",
+    "n_sourced",
+    "n_burst",
+    "n_coalesced",
+    "n_split",
     "gas_dissolved",
+    "gas_at_sites",
+    "gas_in_bubbles",
+    "gas_released",
+    "gas_removed",
+    "gas_total",
+    "gas_expected",
+    "head_top",
+    "head_bottom",
+    "mean_bubble_d",
+    "max_bubble_d",
 ]
 
 
@@ -119,7 +136,8 @@ def run(
     out_dir.mkdir(parents=True, exist_ok=True)
     # A new run replaces the frames of an earlier run in the same directory (and only froth's
     # own files), so no stale frame from a longer earlier run is left behind.
-    for old in [*out_dir.glob("liquid_*.ply"), *out_dir.glob("liquid_*.vtu"), out_dir / "liquid.pvd", out_dir / "stats.csv"]:
+    stale = [*out_dir.glob("liquid_*.ply"), *out_dir.glob("liquid_*.vtu"), *out_dir.glob("bubbles_*.ply"), *out_dir.glob("bubbles_*.vtu")]
+    for old in [*stale, out_dir / "liquid.pvd", out_dir / "bubbles.pvd", out_dir / "stats.csv"]:
         if old.is_file():
             old.unlink()
     write_text_atomic(out_dir / "scene.toml", sc.to_toml())
@@ -129,17 +147,25 @@ def run(
     n_frames = max(1, int(math.floor(sc.end_time * fps + 1e-9)))
     frame_dt = 1.0 / fps
     rows: list[dict] = []
-    pvd: list[tuple[float, str]] = []
+    pvd: dict[str, list[tuple[float, str]]] = {"liquid": [], "bubbles": []}
     t0 = time.perf_counter()
     bar = _progress(sc.end_time, progress)
 
     def write(frame: int) -> None:
         written = world.write_frame(str(out_dir), frame, formats)
         for p in written:
-            if p.endswith(".vtu"):
-                pvd.append((world.time, os.path.basename(p)))
-        if pvd:
-            _froth.write_pvd(str(out_dir / "liquid.pvd"), pvd)
+            name = os.path.basename(p)
+            if name.endswith(".vtu"):
+                pvd["bubbles" if name.startswith("bubbles_") else "liquid"].append((world.time, name))
+        for kind, entries in pvd.items():
+            if entries:
+                _froth.write_pvd(str(out_dir / f"{kind}.pvd"), entries)
+        foam = world.foam_summary()
+        counts = world.bubble_counts()
+
+        def num(v: float) -> str:
+            return "nan" if math.isnan(v) else f"{v:.6g}"
+
         rows.append(
             {
                 "frame": frame,
@@ -154,7 +180,24 @@ def run(
                 "density_iterations": world.density_iterations,
                 "divergence_iterations": world.divergence_iterations,
                 "steps_over_tolerance": world.steps_over_tolerance,
+                "n_bubbles_wet": int(foam["wet"]),
+                "n_bubbles_dry": int(foam["dry"]),
+                "n_nucleated": counts["nucleated"],
+                "n_sourced": counts["sourced"],
+                "n_burst": counts["burst"],
+                "n_coalesced": counts["coalesced"],
+                "n_split": counts["split"],
                 "gas_dissolved": f"{world.gas_dissolved:.12e}",
+                "gas_at_sites": f"{world.gas_at_sites:.12e}",
+                "gas_in_bubbles": f"{world.gas_in_bubbles:.12e}",
+                "gas_released": f"{world.gas_released:.12e}",
+                "gas_removed": f"{world.gas_removed:.12e}",
+                "gas_total": f"{world.gas_total:.12e}",
+                "gas_expected": f"{world.gas_initial + world.gas_emitted:.12e}",
+                "head_top": num(foam["head_top"]),
+                "head_bottom": num(foam["head_bottom"]),
+                "mean_bubble_d": num(foam["mean_diameter"]),
+                "max_bubble_d": num(foam["max_diameter"]),
             }
         )
         write_text_atomic(out_dir / "stats.csv", stats_csv(rows))
@@ -178,7 +221,7 @@ def run(
                         rate = particle_steps / max(now - t0, 1e-9)
                         bar.set_postfix_str(
                             f"frame {frame}/{n_frames} step {world.steps} dt {world.last_dt:.2e} s "
-                            f"particles {world.n_liquid} {rate:.2e} particle-steps/s",
+                            f"particles {world.n_liquid} bubbles {world.n_bubbles} {rate:.2e} particle-steps/s",
                             refresh=False,
                         )
                         last_wall = now

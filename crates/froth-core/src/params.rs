@@ -183,8 +183,19 @@ pub struct BubbleParams {
     /// Spring constants of eq. (1) in compression (collision) and tension (cohesion) [N/m].
     pub collision_stiffness: f64,
     pub cohesion_stiffness: f64,
+    /// Contacts are at least stiff enough that a bubble pressed by its own buoyancy in the
+    /// liquid overlaps by no more than this fraction of its radius:
+    /// k >= rho_liq |g| (4/3) pi r^2 / overlap_limit, r the smaller radius of the pair.
+    /// 0 = the set stiffnesses alone (Table 1's 0.01 N/m lets a 1 mm bubble sink 40 % of its
+    /// radius into another under its own buoyancy, and a 4.5 mm one pass through).
+    pub overlap_limit: f64,
     /// Largest tension a dry-foam bond carries before it breaks [N].
     pub bond_strength: f64,
+    /// Liquid held in the films of a dry-foam bubble, per bubble volume: it adds to the
+    /// bubble's weight and inertia out of the liquid (a foam cell is gas walled by liquid;
+    /// with its gas mass alone a dry bubble would weigh 1/500 of its wet added mass and be
+    /// flung off the head by the bubbles arriving below). Not taken from the SPH liquid.
+    pub foam_liquid_fraction: f64,
     /// Dry bubbles also cohere to solid walls.
     pub wall_cohesion: bool,
     /// Per-contact probability rates [1/s].
@@ -222,7 +233,9 @@ impl Default for BubbleParams {
             restitution: 0.25,
             collision_stiffness: 0.01,
             cohesion_stiffness: 0.01,
-            bond_strength: 2e-5,
+            overlap_limit: 0.05,
+            bond_strength: 1e-4,
+            foam_liquid_fraction: 0.05,
             wall_cohesion: true,
             coalescence_rate: 0.0,
             splitting_rate: 0.0,

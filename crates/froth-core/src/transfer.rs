@@ -14,6 +14,8 @@
 //!  4. consumer c receives sum_b s_b phi_c w_cb e_b, particle b loses s_b L_b e_b.
 //! What the consumers receive is exactly what the particles lose (to rounding), and no
 //! particle goes below the saturation value.
+//! A site on a wall gives its outward normal: it draws only from particles on its side of the
+//! wall (the kernel support, four particle radii, reaches through a thin glass).
 
 use crate::kernel::Kernel;
 use froth_nsearch::Grid;
@@ -40,10 +42,14 @@ pub struct Sample {
     pub velocity: DVec3,
 }
 
-pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3], x: DVec3) -> Sample {
+/// `side`: only particles b with (x_b - x) . side > 0 count (ZERO: all).
+pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3], x: DVec3, side: DVec3) -> Sample {
     let h = l.kernel.support();
     let (mut sw, mut se, mut sv) = (0.0, 0.0, DVec3::ZERO);
     l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
+        if d.dot(side) > 0.0 {
+            return;
+        }
         let w = l.volume * l.kernel.w(d.length());
         sw += w;
         se += w * (gas[b] - l.saturation).max(0.0);
@@ -57,8 +63,8 @@ pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3], x: DVec3) -> Sample {
 }
 
 /// Takes gas from the liquid for consumers at `at` asking for `want` [m^3 each]; returns what
-/// each received. `gas` is the liquid's concentration column.
-pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], want: &[f64]) -> Vec<f64> {
+/// each received. `gas` is the liquid's concentration column; `side[c]` as in `sample`.
+pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], side: &[DVec3], want: &[f64]) -> Vec<f64> {
     let h = l.kernel.support();
     let v0 = l.volume;
     let sat = l.saturation;
@@ -68,12 +74,17 @@ pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], want: &[f64]) -> Vec<f64>
         let g: &[f64] = gas;
         at.par_iter()
             .zip(want.par_iter())
-            .map(|(&x, &q)| {
+            .enumerate()
+            .map(|(c, (&x, &q))| {
                 if q <= 0.0 {
                     return 0.0;
                 }
                 let (mut a, mut wmax) = (0.0, 0.0f64);
+                let sd = side[c];
                 l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
+                    if d.dot(sd) > 0.0 {
+                        return;
+                    }
                     let w = v0 * l.kernel.w(d.length());
                     a += w * excess(g[b]);
                     if excess(g[b]) > 0.0 {
@@ -92,8 +103,11 @@ pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], want: &[f64]) -> Vec<f64>
     let mut asked = vec![0.0; gas.len()];
     for (c, &x) in at.iter().enumerate() {
         if share[c] > 0.0 {
+            let sd = side[c];
             l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
-                asked[b] += share[c] * v0 * l.kernel.w(d.length());
+                if d.dot(sd) <= 0.0 {
+                    asked[b] += share[c] * v0 * l.kernel.w(d.length());
+                }
             });
         }
     }
@@ -109,7 +123,11 @@ pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], want: &[f64]) -> Vec<f64>
                     return 0.0;
                 }
                 let mut sum = 0.0;
+                let sd = side[c];
                 l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
+                    if d.dot(sd) > 0.0 {
+                        return;
+                    }
                     sum += scale[b] * share[c] * v0 * l.kernel.w(d.length()) * excess(g[b]);
                 });
                 sum

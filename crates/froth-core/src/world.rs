@@ -473,9 +473,14 @@ impl World {
         // What the liquid says at each bubble.
         let lq = transfer::Liquid { kernel: &self.kernel, grid: &self.grid, x: &self.liquid.x, volume: v0, saturation: self.params.liquid.gas_saturation };
         let samples: Vec<transfer::Sample> =
-            self.bubbles.x.par_iter().map(|&x| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x)).collect();
+            self.bubbles.x.par_iter().map(|&x| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x, DVec3::ZERO)).collect();
         let solids = &self.solids;
-        let phi: Vec<f64> = (0..n).into_par_iter().map(|i| samples[i].shepard + solids.contact(self.bubbles.x[i]).psi).collect();
+        // Liquid fraction of the part of the kernel not inside a solid (psi: the solids' share),
+        // so a bubble at the glass is judged by the liquid beside it, not by the glass.
+        let phi: Vec<f64> = (0..n)
+            .into_par_iter()
+            .map(|i| samples[i].shepard / (1.0 - solids.contact(self.bubbles.x[i]).psi).max(0.25))
+            .collect();
         foam::update_state(&mut self.bubbles.dry, &phi, bp);
         let mut env = Surroundings {
             immersion: phi.iter().map(|&f| foam::immersion(f)).collect(),
@@ -503,20 +508,24 @@ impl World {
         let site_world: Vec<(DVec3, DVec3)> =
             (0..n_sites).map(|k| solids.to_world(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k])).collect();
         let mut at: Vec<DVec3> = Vec::with_capacity(n_sites + n);
+        let mut side: Vec<DVec3> = Vec::with_capacity(n_sites + n);
         let mut want: Vec<f64> = Vec::with_capacity(n_sites + n);
         let mut site_velocity = vec![DVec3::ZERO; n_sites];
         if d_gas > 0.0 {
             let site_samples: Vec<transfer::Sample> =
-                site_world.par_iter().map(|&(x, _)| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x)).collect();
+                site_world.par_iter().map(|&(x, nrm)| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x, nrm)).collect();
             for (k, s) in site_samples.iter().enumerate() {
                 at.push(site_world[k].0);
-                // A site under liquid: the liquid fills at least a fifth of its kernel.
+                side.push(site_world[k].1);
+                // A site under liquid: the liquid on its side of the wall fills at least a fifth
+                // of its kernel.
                 let wet = s.shepard > 0.2;
                 want.push(if wet { nucleation::collection_rate(self.sites.critical_radius[k], d_gas, s.excess) * dt } else { 0.0 });
                 site_velocity[k] = s.velocity;
             }
             for i in 0..n {
                 at.push(self.bubbles.x[i]);
+                side.push(DVec3::ZERO);
                 let r = radius_of(self.bubbles.gas[i]);
                 // Growth: the diffusive flux to a sphere, 4 pi r D (G - G_sat), on the part of
                 // the bubble in the liquid.
@@ -526,7 +535,7 @@ impl World {
         }
         let mut spawn: Vec<(DVec3, DVec3, f64)> = Vec::new();
         if !at.is_empty() {
-            let got = transfer::take(&lq, &mut self.liquid.gas, &at, &want);
+            let got = transfer::take(&lq, &mut self.liquid.gas, &at, &side, &want);
             for k in 0..n_sites {
                 self.sites.collected[k] += got[k];
                 let r = self.sites.critical_radius[k];
@@ -627,6 +636,17 @@ impl World {
             self.bubbles.push(self.next_bubble_id, x, v, gas, 0.0, false, false);
             self.next_bubble_id += 1;
         }
+    }
+
+    /// Adds a bubble (scripted scenes and tests); its gas counts as brought in by an emitter.
+    /// Returns its id.
+    pub fn add_bubble(&mut self, x: DVec3, v: DVec3, radius: f64, dry: bool) -> u64 {
+        let id = self.next_bubble_id;
+        let gas = volume_of(radius);
+        self.bubbles.push(id, x, v, gas, 0.0, dry, false);
+        self.counters.gas_emitted += gas;
+        self.next_bubble_id += 1;
+        id
     }
 
     /// Gas in bubbles [m^3 at 1 atm].

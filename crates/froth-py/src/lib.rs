@@ -204,6 +204,99 @@ impl World {
     fn pressures<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.inner.pressures().into_pyarray(py)
     }
+    /// Whether the scene simulates bubbles.
+    #[getter]
+    fn has_bubbles(&self) -> bool {
+        self.inner.params.bubbles.is_some()
+    }
+    #[getter]
+    fn n_bubbles(&self) -> usize {
+        self.inner.bubbles.len()
+    }
+    /// Bubble centres [m], shape (n, 3).
+    fn bubble_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array3(py, &self.inner.bubbles.x)
+    }
+    /// Bubble velocities [m/s], shape (n, 3).
+    fn bubble_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        array3(py, &self.inner.bubbles.v)
+    }
+    /// Bubble radii [m].
+    fn bubble_radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.bubbles.gas.iter().map(|&g| froth_core::bubbles::radius_of(g)).collect::<Vec<_>>().into_pyarray(py)
+    }
+    /// Bubble gas volumes [m^3 at 1 atm].
+    fn bubble_gas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.bubbles.gas.clone().into_pyarray(py)
+    }
+    fn bubble_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        self.inner.bubbles.id.clone().into_pyarray(py)
+    }
+    /// True for bubbles in dry foam.
+    fn bubble_dry(&self) -> Vec<bool> {
+        self.inner.bubbles.dry.clone()
+    }
+    /// Bubble ages [s].
+    fn bubble_ages<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.bubbles.age.clone().into_pyarray(py)
+    }
+    /// Adds a bubble of radius `radius` [m] at `position` (for tests and scripted scenes).
+    #[pyo3(signature = (position, radius, velocity = [0.0, 0.0, 0.0], dry = false))]
+    fn add_bubble(&mut self, position: [f64; 3], radius: f64, velocity: [f64; 3], dry: bool) -> PyResult<u64> {
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(PyValueError::new_err(format!("radius must be a positive number of metres, got {radius}")));
+        }
+        Ok(self.inner.add_bubble(glam::DVec3::from_array(position), glam::DVec3::from_array(velocity), radius, dry))
+    }
+    #[getter]
+    fn n_sites(&self) -> usize {
+        self.inner.sites.len()
+    }
+    /// Gas in bubbles, at nucleation sites, released to the air, and all gas accounted for
+    /// [m^3 at 1 atm]; `gas_total` equals `gas_initial + gas_emitted`.
+    #[getter]
+    fn gas_in_bubbles(&self) -> f64 {
+        self.inner.gas_in_bubbles()
+    }
+    #[getter]
+    fn gas_at_sites(&self) -> f64 {
+        self.inner.gas_at_sites()
+    }
+    #[getter]
+    fn gas_released(&self) -> f64 {
+        self.inner.counters.gas_released
+    }
+    #[getter]
+    fn gas_total(&self) -> f64 {
+        self.inner.gas_total()
+    }
+    #[getter]
+    fn gas_initial(&self) -> f64 {
+        self.inner.counters.gas_initial
+    }
+    /// Counts of bubble events so far: nucleated (sites), sourced, burst, coalesced, split,
+    /// escaped.
+    fn bubble_counts(&self) -> std::collections::BTreeMap<&'static str, u64> {
+        let c = &self.inner.counters;
+        [("nucleated", c.nucleated), ("sourced", c.sourced), ("burst", c.burst), ("coalesced", c.coalesced), ("split", c.split), ("escaped", c.bubbles_escaped)]
+            .into_iter()
+            .collect()
+    }
+    /// wet, dry, head_top, head_bottom, mean_diameter, max_diameter (NaN when undefined).
+    fn foam_summary(&self) -> std::collections::BTreeMap<&'static str, f64> {
+        let f = self.inner.foam_summary();
+        [
+            ("wet", f.wet as f64),
+            ("dry", f.dry as f64),
+            ("head_top", f.head_top),
+            ("head_bottom", f.head_bottom),
+            ("mean_diameter", f.mean_diameter),
+            ("max_diameter", f.max_diameter),
+        ]
+        .into_iter()
+        .collect()
+    }
+
     /// Signed distance [m] from the nearest solid surface at each given point (n, 3).
     fn solid_distance(&self, points: Vec<[f64; 3]>) -> Vec<f64> {
         points.iter().map(|p| self.inner.solids.distance(glam::DVec3::from_array(*p))).collect()
@@ -227,7 +320,31 @@ impl World {
                 Column::F64("gas", &w.liquid.gas),
             ];
             let mut written = Vec::new();
+            let b = &w.bubbles;
+            let bx = v3(&b.x);
+            let bv = v3(&b.v);
+            let br: Vec<f64> = b.gas.iter().map(|&g| froth_core::bubbles::radius_of(g)).collect();
+            let bd: Vec<u64> = b.dry.iter().map(|&d| d as u64).collect();
+            let bcols = [
+                Column::U64("id", &b.id),
+                Column::F64("radius", &br),
+                Column::Vec3("velocity", &bv),
+                Column::U64("dry", &bd),
+                Column::F64("age", &b.age),
+                Column::F64("gas", &b.gas),
+            ];
+            let with_bubbles = w.params.bubbles.is_some();
             for f in &formats {
+                if with_bubbles {
+                    let (name, bytes) = match f.as_str() {
+                        "ply" => (format!("bubbles_{index:05}.ply"), froth_io::ply_bytes(&bx, &bcols)),
+                        "vtk" => (format!("bubbles_{index:05}.vtu"), froth_io::vtu_bytes(&bx, &bcols)?),
+                        other => return Err(format!("unknown frame format '{other}'; allowed: ply, vtk")),
+                    };
+                    let path = dir.join(name);
+                    froth_io::write_atomic(&path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                    written.push(path.display().to_string());
+                }
                 let (name, bytes) = match f.as_str() {
                     "ply" => (format!("liquid_{index:05}.ply"), froth_io::ply_bytes(&x, &cols)),
                     "vtk" => (format!("liquid_{index:05}.vtu"), froth_io::vtu_bytes(&x, &cols)?),

@@ -4,6 +4,7 @@
 //! checks every field and reports every problem it finds with the file, the field, the value
 //! and what is allowed; `build` turns a checked scene into `froth_core::params::WorldParams`.
 
+pub mod presets;
 pub mod profiles;
 pub mod schema;
 pub mod units;
@@ -88,6 +89,16 @@ pub fn load_str(text: &str, path: &Path, overrides: &[(String, String)], preview
         SceneError { file: file.clone(), problems: vec![Problem { field: String::new(), message: format!("not valid TOML: {}", e.message()), line }] }
     })?;
     let mut problems = Vec::new();
+    if let Some(v) = table.get("preset").cloned() {
+        match v.as_str().and_then(presets::named) {
+            Some(preset) => merge_under(&mut table, &preset),
+            None => problems.push(Problem {
+                field: "preset".into(),
+                message: format!("{v} is not a shipped parameter set; allowed: {}", presets::NAMES.join(", ")),
+                line: validate::locate(text, "preset"),
+            }),
+        }
+    }
     if preview {
         if let Some(toml::Value::Table(p)) = table.get("preview").cloned() {
             for (k, v) in p {
@@ -125,6 +136,19 @@ impl Scene {
     fn deserialize_table(table: toml::Table) -> Result<Scene, Problem> {
         serde_path_to_error::deserialize(toml::Value::Table(table))
             .map_err(|e| Problem { field: e.path().to_string(), message: e.inner().to_string(), line: None })
+    }
+}
+
+/// Adds to `table` every key of `under` it does not have (recursively into tables).
+fn merge_under(table: &mut toml::Table, under: &toml::Table) {
+    for (k, v) in under {
+        match (table.get_mut(k), v) {
+            (None, _) => {
+                table.insert(k.clone(), v.clone());
+            }
+            (Some(toml::Value::Table(t)), toml::Value::Table(u)) => merge_under(t, u),
+            _ => {}
+        }
     }
 }
 
@@ -218,8 +242,8 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
         wall_viscosity: l.wall_viscosity.si(),
         surface_tension,
         gas_diffusivity: l.gas_diffusivity.si(),
-        gas_saturation: 0.0,
-        degassing_rate: 0.0,
+        gas_saturation: l.gas_saturation,
+        degassing_rate: l.degassing_rate.si(),
     };
     let spacing = liquid.spacing();
     let support = liquid.support();
@@ -328,8 +352,63 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
         sort_interval: s.simulation.sort_interval,
         threads,
         seed: seed.unwrap_or(s.simulation.seed),
-        bubbles: None,
+        bubbles: s.bubbles.as_ref().filter(|b| b.enabled).map(bubble_params),
     })
+}
+
+fn bubble_params(b: &schema::Bubbles) -> BubbleParams {
+    let v3 = |a: [f64; 3]| DVec3::new(a[0], a[1], a[2]);
+    let drag = match b.drag.law {
+        schema::DragName::Cleary2008 => {
+            DragLaw::Cleary2008 { coefficient: b.drag.coefficient, switch_reynolds: b.drag.switch_reynolds.unwrap_or(24.0 / b.drag.coefficient) }
+        }
+        schema::DragName::SchillerNaumann => DragLaw::SchillerNaumann,
+        schema::DragName::TomiyamaContaminated => DragLaw::TomiyamaContaminated,
+    };
+    BubbleParams {
+        gas_density: b.gas_density.si(),
+        liquid_viscosity: b.liquid_viscosity.si(),
+        surface_tension: b.surface_tension.si(),
+        air_density: b.air_density.si(),
+        air_viscosity: b.air_viscosity.si(),
+        drag,
+        added_mass: b.added_mass,
+        restitution: b.restitution,
+        collision_stiffness: b.collision_stiffness.si(),
+        cohesion_stiffness: b.cohesion_stiffness.si(),
+        overlap_limit: b.overlap_limit,
+        bond_strength: b.bond_strength.si(),
+        foam_liquid_fraction: b.foam_liquid_fraction,
+        wall_cohesion: b.wall_cohesion,
+        coalescence_rate: b.coalescence_rate.si(),
+        splitting_rate: b.splitting_rate.si(),
+        min_split_radius: b.min_split_radius.si(),
+        burst_half_life: b.burst_half_life.si(),
+        growth: b.growth,
+        dry_below: b.dry_below,
+        wet_above: b.wet_above,
+        two_way_coupling: b.two_way_coupling,
+        hindered_exponent: b.hindered_exponent,
+        nucleation: NucleationParams {
+            site_density: b.nucleation.site_density.si(),
+            min_radius: b.nucleation.min_radius.si(),
+            max_radius: b.nucleation.max_radius.si(),
+            solids: b.nucleation.solids.clone(),
+        },
+        sources: b
+            .source
+            .iter()
+            .map(|src| BubbleSource {
+                min: v3(src.min),
+                max: v3(src.max),
+                rate: src.rate.si(),
+                min_radius: src.min_radius.si(),
+                max_radius: src.max_radius.si(),
+                start: src.start.si(),
+                stop: src.stop.si(),
+            })
+            .collect(),
+    }
 }
 
 fn euler_deg(r: [f64; 3]) -> DQuat {

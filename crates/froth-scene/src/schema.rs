@@ -33,6 +33,12 @@ pub struct Scene {
     pub emitter: Vec<Emitter>,
     #[serde(default)]
     pub output: Output,
+    /// Discrete bubbles and foam; absent = liquid only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bubbles: Option<Bubbles>,
+    /// A shipped parameter set merged under the file ("paper": Table 1's beer values).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
     /// Dotted overrides applied by `--preview` (same syntax as `--set`).
     #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
     pub preview: toml::Table,
@@ -83,6 +89,11 @@ pub struct Liquid {
     pub surface_tension: SurfaceTensionSpec,
     /// Diffusivity of the dissolved gas [m^2/s] (eq. (8)); 0 = none.
     pub gas_diffusivity: Diffusivity,
+    /// Dissolved gas in equilibrium with the air (gas volume per liquid volume); only the
+    /// excess above it comes out of solution.
+    pub gas_saturation: f64,
+    /// Rate at which the free surface loses its excess gas to the air [1/s]; 0 = none.
+    pub degassing_rate: Frequency,
 }
 
 impl Default for Liquid {
@@ -97,6 +108,8 @@ impl Default for Liquid {
             viscosity: ViscositySpec::default(),
             surface_tension: SurfaceTensionSpec::default(),
             gas_diffusivity: Q::new(0.0),
+            gas_saturation: 0.0,
+            degassing_rate: Q::new(0.0),
         }
     }
 }
@@ -367,5 +380,145 @@ pub struct Output {
 impl Default for Output {
     fn default() -> Self {
         Output { formats: vec![FormatName::Ply, FormatName::Vtk] }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum DragName {
+    /// Eqs. (4)-(6) of the paper.
+    Cleary2008,
+    SchillerNaumann,
+    TomiyamaContaminated,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Drag {
+    pub law: DragName,
+    /// cleary2008: the constant drag coefficient C_d of eq. (6).
+    pub coefficient: f64,
+    /// cleary2008: Reynolds number where eq. (5) gives way to eq. (6); default 24 / C_d, where
+    /// both give the same force (the paper prints 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub switch_reynolds: Option<f64>,
+}
+
+impl Default for Drag {
+    fn default() -> Self {
+        Drag { law: DragName::Cleary2008, coefficient: 0.2, switch_reynolds: None }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Nucleation {
+    /// Sites per area of solid surface [1/m^2]; 0 = none.
+    pub site_density: AreaDensity,
+    /// Radius of nucleated bubbles, drawn uniformly in [min_radius, max_radius] [m].
+    pub min_radius: Length,
+    pub max_radius: Length,
+    /// Solids (by name) that carry sites; empty = all.
+    pub solids: Vec<String>,
+}
+
+impl Default for Nucleation {
+    fn default() -> Self {
+        let c = froth_core::params::BubbleParams::default().nucleation;
+        Nucleation { site_density: Q::new(c.site_density), min_radius: Q::new(c.min_radius), max_radius: Q::new(c.max_radius), solids: c.solids }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BubbleSourceSpec {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+    /// Bubbles per second.
+    pub rate: Frequency,
+    pub min_radius: Length,
+    pub max_radius: Length,
+    #[serde(default = "zero_time")]
+    pub start: Time,
+    #[serde(default = "inf_time")]
+    pub stop: Time,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Bubbles {
+    pub enabled: bool,
+    /// Table 1 "bubble growth": bubbles absorb dissolved gas.
+    pub growth: bool,
+    /// Gas density in a bubble [kg/m^3].
+    pub gas_density: Density,
+    /// The liquid's physical viscosity, seen by the drag [Pa s].
+    pub liquid_viscosity: DynViscosity,
+    /// The liquid's surface tension [N/m] (Tomiyama drag).
+    pub surface_tension: Stiffness,
+    pub air_density: Density,
+    pub air_viscosity: DynViscosity,
+    pub drag: Drag,
+    /// Added-mass coefficient (0.5 for a sphere).
+    pub added_mass: f64,
+    /// Table 1 "collision coefficient": the coefficient of restitution.
+    pub restitution: f64,
+    pub collision_stiffness: Stiffness,
+    pub cohesion_stiffness: Stiffness,
+    /// Contacts stiff enough that a bubble pressed by its own buoyancy overlaps at most this
+    /// fraction of its radius; 0 = the stiffnesses as set.
+    pub overlap_limit: f64,
+    /// Tension at which a dry-foam bond breaks [N].
+    pub bond_strength: Force,
+    /// Liquid in a dry bubble's films per bubble volume (weight and inertia of the foam).
+    pub foam_liquid_fraction: f64,
+    pub wall_cohesion: bool,
+    /// Per-contact rates [1/s].
+    pub coalescence_rate: Frequency,
+    pub splitting_rate: Frequency,
+    pub min_split_radius: Length,
+    /// Half-life of dry bubbles [s]; 0 = never burst.
+    pub burst_half_life: Time,
+    /// Liquid fraction below which a bubble turns dry, and above which it turns wet again.
+    pub dry_below: f64,
+    pub wet_above: f64,
+    pub two_way_coupling: bool,
+    /// Richardson-Zaki exponent of hindered drag; 0 = off.
+    pub hindered_exponent: f64,
+    pub nucleation: Nucleation,
+    pub source: Vec<BubbleSourceSpec>,
+}
+
+impl Default for Bubbles {
+    fn default() -> Self {
+        let c = froth_core::params::BubbleParams::default();
+        Bubbles {
+            enabled: true,
+            growth: c.growth,
+            gas_density: Q::new(c.gas_density),
+            liquid_viscosity: Q::new(c.liquid_viscosity),
+            surface_tension: Q::new(c.surface_tension),
+            air_density: Q::new(c.air_density),
+            air_viscosity: Q::new(c.air_viscosity),
+            drag: Drag::default(),
+            added_mass: c.added_mass,
+            restitution: c.restitution,
+            collision_stiffness: Q::new(c.collision_stiffness),
+            cohesion_stiffness: Q::new(c.cohesion_stiffness),
+            overlap_limit: c.overlap_limit,
+            bond_strength: Q::new(c.bond_strength),
+            foam_liquid_fraction: c.foam_liquid_fraction,
+            wall_cohesion: c.wall_cohesion,
+            coalescence_rate: Q::new(c.coalescence_rate),
+            splitting_rate: Q::new(c.splitting_rate),
+            min_split_radius: Q::new(c.min_split_radius),
+            burst_half_life: Q::new(c.burst_half_life),
+            dry_below: c.dry_below,
+            wet_above: c.wet_above,
+            two_way_coupling: c.two_way_coupling,
+            hindered_exponent: c.hindered_exponent,
+            nucleation: Nucleation::default(),
+            source: Vec::new(),
+        }
     }
 }

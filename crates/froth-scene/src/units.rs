@@ -34,7 +34,11 @@ dimension!(DensityDim, "a density", [("kg/m^3", 1.0), ("kg/m3", 1.0), ("g/cm^3",
 dimension!(KinViscosityDim, "a kinematic viscosity", [("m^2/s", 1.0), ("m2/s", 1.0), ("mm^2/s", 1e-6), ("cSt", 1e-6), ("St", 1e-4)]);
 dimension!(DiffusivityDim, "a diffusivity", [("m^2/s", 1.0), ("m2/s", 1.0), ("cm^2/s", 1e-4), ("mm^2/s", 1e-6)]);
 dimension!(AngleDim, "an angle", [("rad", 1.0), ("deg", std::f64::consts::PI / 180.0)]);
-dimension!(FrequencyDim, "a frequency", [("1/s", 1.0), ("Hz", 1.0)]);
+dimension!(FrequencyDim, "a frequency", [("1/s", 1.0), ("Hz", 1.0), ("1/min", 1.0 / 60.0)]);
+dimension!(DynViscosityDim, "a dynamic viscosity", [("Pa s", 1.0), ("Pa*s", 1.0), ("mPa s", 1e-3), ("mPa*s", 1e-3), ("cP", 1e-3), ("P", 0.1)]);
+dimension!(StiffnessDim, "a stiffness or surface tension", [("N/m", 1.0), ("mN/m", 1e-3)]);
+dimension!(ForceDim, "a force", [("N", 1.0), ("mN", 1e-3), ("uN", 1e-6)]);
+dimension!(AreaDensityDim, "a number per area", [("1/m^2", 1.0), ("1/m2", 1.0), ("1/cm^2", 1e4), ("1/cm2", 1e4), ("1/mm^2", 1e6), ("1/mm2", 1e6)]);
 
 /// A value of dimension `D`, in SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,6 +61,10 @@ pub type KinViscosity = Q<KinViscosityDim>;
 pub type Angle = Q<AngleDim>;
 pub type Diffusivity = Q<DiffusivityDim>;
 pub type Frequency = Q<FrequencyDim>;
+pub type DynViscosity = Q<DynViscosityDim>;
+pub type Stiffness = Q<StiffnessDim>;
+pub type Force = Q<ForceDim>;
+pub type AreaDensity = Q<AreaDensityDim>;
 
 /// Parses "<number> <unit>" for dimension `D`.
 pub fn parse_quantity<D: Dimension>(s: &str) -> Result<f64, String> {

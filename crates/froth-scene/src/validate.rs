@@ -6,7 +6,7 @@ use crate::Problem;
 use std::path::Path;
 
 const SECTIONS: &[&str] = &[
-    "version", "name", "description", "simulation", "liquid", "time_step", "domain", "fluid", "solid", "emitter", "output", "preview",
+    "version", "name", "description", "preset", "simulation", "liquid", "time_step", "domain", "fluid", "solid", "emitter", "bubbles", "output", "preview",
 ];
 
 /// The line where `field` (a dotted path) is written, by searching for its last key.
@@ -97,7 +97,8 @@ pub fn deserialize_sections(table: &toml::Table, text: &str) -> (Vec<Problem>, t
     for (k, v) in table {
         let fixed: Option<toml::Value> = match k.as_str() {
             "version" => section::<u32>(k, v, text, &mut out),
-            "name" | "description" => section::<String>(k, v, text, &mut out),
+            "name" | "description" | "preset" => section::<String>(k, v, text, &mut out),
+            "bubbles" => section::<Bubbles>(k, v, text, &mut out),
             "simulation" => section::<Simulation>(k, v, text, &mut out),
             "liquid" => section::<Liquid>(k, v, text, &mut out),
             "time_step" => section::<TimeStep>(k, v, text, &mut out),
@@ -197,6 +198,8 @@ pub fn check(s: &Scene, dir: &Path, text: &str) -> Vec<Problem> {
     c.range("liquid.viscosity.speed_of_sound", v.speed_of_sound.si(), 0.0, 1e4, false, "m/s");
     c.range("liquid.surface_tension.coefficient", l.surface_tension.coefficient, 0.0, 1e3, true, "");
     c.range("liquid.gas_diffusivity", l.gas_diffusivity.si(), 0.0, 1.0, true, "m^2/s");
+    c.range("liquid.gas_saturation", l.gas_saturation, 0.0, 10.0, true, "");
+    c.range("liquid.degassing_rate", l.degassing_rate.si(), 0.0, 1e4, true, "1/s");
     let t = &s.time_step;
     c.range("time_step.cfl", t.cfl, 0.0, 1.0, false, "");
     c.range("time_step.max", t.max.si(), 0.0, 1.0, false, "s");
@@ -273,8 +276,63 @@ pub fn check(s: &Scene, dir: &Path, text: &str) -> Vec<Problem> {
             c.fail(&format!("{f}.stop"), format!("stop ({} s) must be after start ({} s)", e.stop.si(), e.start.si()));
         }
     }
+    if let Some(b) = &s.bubbles {
+        check_bubbles(&mut c, b, s);
+    }
     if s.output.formats.is_empty() {
         c.fail("output.formats", "at least one of \"ply\", \"vtk\"".into());
     }
     c.out
+}
+
+fn check_bubbles(c: &mut Checker, b: &Bubbles, s: &Scene) {
+    c.range("bubbles.gas_density", b.gas_density.si(), 0.0, 1e4, false, "kg/m^3");
+    c.range("bubbles.liquid_viscosity", b.liquid_viscosity.si(), 0.0, 1e4, false, "Pa s");
+    c.range("bubbles.surface_tension", b.surface_tension.si(), 0.0, 10.0, false, "N/m");
+    c.range("bubbles.air_density", b.air_density.si(), 0.0, 1e4, true, "kg/m^3");
+    c.range("bubbles.air_viscosity", b.air_viscosity.si(), 0.0, 1e4, false, "Pa s");
+    c.range("bubbles.drag.coefficient", b.drag.coefficient, 0.0, 100.0, false, "");
+    if let Some(r) = b.drag.switch_reynolds {
+        c.range("bubbles.drag.switch_reynolds", r, 0.0, 1e9, true, "");
+    }
+    c.range("bubbles.added_mass", b.added_mass, 0.0, 10.0, true, "");
+    c.range("bubbles.restitution", b.restitution, 0.0, 1.0, false, "");
+    c.range("bubbles.collision_stiffness", b.collision_stiffness.si(), 0.0, 1e6, false, "N/m");
+    c.range("bubbles.cohesion_stiffness", b.cohesion_stiffness.si(), 0.0, 1e6, true, "N/m");
+    c.range("bubbles.bond_strength", b.bond_strength.si(), 0.0, 1e3, true, "N");
+    c.range("bubbles.overlap_limit", b.overlap_limit, 0.0, 1.0, true, "");
+    c.range("bubbles.foam_liquid_fraction", b.foam_liquid_fraction, 0.0, 1.0, true, "");
+    c.range("bubbles.coalescence_rate", b.coalescence_rate.si(), 0.0, 1e6, true, "1/s");
+    c.range("bubbles.splitting_rate", b.splitting_rate.si(), 0.0, 1e6, true, "1/s");
+    c.range("bubbles.min_split_radius", b.min_split_radius.si(), 0.0, 1.0, false, "m");
+    c.range("bubbles.burst_half_life", b.burst_half_life.si(), 0.0, 1e9, true, "s");
+    c.range("bubbles.dry_below", b.dry_below, 0.0, 1.0, false, "");
+    if !(b.wet_above >= b.dry_below && b.wet_above <= 1.5) {
+        c.fail("bubbles.wet_above", format!("{} is out of range; allowed [dry_below ({}), 1.5]", b.wet_above, b.dry_below));
+    }
+    c.range("bubbles.hindered_exponent", b.hindered_exponent, 0.0, 10.0, true, "");
+    let n = &b.nucleation;
+    c.range("bubbles.nucleation.site_density", n.site_density.si(), 0.0, 1e9, true, "1/m^2");
+    c.range("bubbles.nucleation.min_radius", n.min_radius.si(), 1e-6, 0.1, true, "m");
+    if !(n.max_radius.si() >= n.min_radius.si() && n.max_radius.si() <= 0.1) {
+        c.fail("bubbles.nucleation.max_radius", format!("{} m is out of range; allowed [min_radius ({} m), 0.1] m", n.max_radius.si(), n.min_radius.si()));
+    }
+    let names: Vec<String> = s.solid.iter().enumerate().map(|(k, so)| if so.name.is_empty() { format!("solid{k}") } else { so.name.clone() }).collect();
+    for name in &n.solids {
+        if !names.contains(name) {
+            c.fail("bubbles.nucleation.solids", format!("'{name}' is not the name of a solid; the solids are: {}", names.join(", ")));
+        }
+    }
+    for (k, src) in b.source.iter().enumerate() {
+        let f = format!("bubbles.source[{k}]");
+        c.boxed(&f, src.min, src.max);
+        c.range(&format!("{f}.rate"), src.rate.si(), 0.0, 1e9, true, "1/s");
+        c.range(&format!("{f}.min_radius"), src.min_radius.si(), 1e-6, 0.1, true, "m");
+        if !(src.max_radius.si() >= src.min_radius.si() && src.max_radius.si() <= 0.1) {
+            c.fail(&format!("{f}.max_radius"), format!("{} m is out of range; allowed [min_radius ({} m), 0.1] m", src.max_radius.si(), src.min_radius.si()));
+        }
+        if !(src.start.si() < src.stop.si()) {
+            c.fail(&format!("{f}.stop"), format!("stop ({} s) must be after start ({} s)", src.stop.si(), src.start.si()));
+        }
+    }
 }

@@ -68,15 +68,30 @@ impl<'a> Model<'a> {
     fn fluid_density(&self, s: f64) -> f64 {
         s * self.liquid_density + (1.0 - s) * self.p.air_density
     }
-    /// Inertia of a bubble of volume `v` at immersion `s`: its gas and the added mass.
+    /// Density of what the bubble carries: its gas, and out of the liquid its films' liquid.
+    #[inline]
+    fn own_density(&self, s: f64) -> f64 {
+        self.p.gas_density + (1.0 - s) * self.p.foam_liquid_fraction * self.liquid_density
+    }
+    /// Inertia of a bubble of volume `v` at immersion `s`: what it carries and the added mass.
     #[inline]
     pub fn inertia(&self, v: f64, s: f64) -> f64 {
-        v * (self.p.gas_density + self.p.added_mass * self.fluid_density(s))
+        v * (self.own_density(s) + self.p.added_mass * self.fluid_density(s))
     }
     /// Buoyancy and weight, eq. (3) with the fluid density at immersion `s` [N].
     #[inline]
     pub fn buoyancy(&self, v: f64, s: f64) -> DVec3 {
-        self.gravity * (v * (self.p.gas_density - self.fluid_density(s)))
+        self.gravity * (v * (self.own_density(s) - self.fluid_density(s)))
+    }
+    /// Contact stiffnesses (collision, cohesion) for a pair whose smaller radius is `r`.
+    #[inline]
+    pub fn stiffness(&self, r: f64) -> (f64, f64) {
+        let floor = if self.p.overlap_limit > 0.0 {
+            self.liquid_density * self.gravity.length() * 4.0 / 3.0 * std::f64::consts::PI * r * r / self.p.overlap_limit
+        } else {
+            0.0
+        };
+        (self.p.collision_stiffness.max(floor), self.p.cohesion_stiffness.max(floor))
     }
     fn liquid(&self) -> Fluid {
         Fluid {
@@ -101,17 +116,19 @@ impl<'a> Model<'a> {
     pub fn betas(&self, r: f64, slip_liquid: f64, slip_air: f64) -> (f64, f64) {
         (drag::beta(&self.p.drag, &self.liquid(), r, slip_liquid), drag::beta(&self.p.drag, &self.air(), r, slip_air))
     }
-    fn stiffness_max(&self) -> f64 {
-        self.p.collision_stiffness.max(self.p.cohesion_stiffness)
+    /// Shortest contact time of bubble of inertia `m` and radius `r` with any partner: a pair's
+    /// stiffness is set by its smaller bubble, whose mass bounds the pair's effective mass
+    /// from below by m/2.
+    pub fn contact_time(&self, m: f64, r: f64) -> f64 {
+        let (kc, kh) = self.stiffness(r);
+        collision::contact_time(kc.max(kh), 0.5 * m, self.zeta)
     }
-    /// Sub-steps for a step `dt`: a tenth of the shortest contact time (pairs of the lightest
-    /// bubbles), at most `cap`.
-    pub fn substeps(&self, dt: f64, lightest: f64, cap: usize) -> usize {
-        if !(lightest > 0.0) {
+    /// Sub-steps for a step `dt`: a tenth of the shortest contact time, at most `cap`.
+    pub fn substeps(&self, dt: f64, shortest_contact: f64, cap: usize) -> usize {
+        if !(shortest_contact > 0.0 && shortest_contact.is_finite()) {
             return 1;
         }
-        let tc = collision::contact_time(self.stiffness_max(), 0.5 * lightest, self.zeta);
-        ((dt / (0.1 * tc)).ceil() as usize).clamp(1, cap)
+        ((dt / (0.1 * shortest_contact)).ceil() as usize).clamp(1, cap)
     }
 }
 
@@ -141,13 +158,11 @@ pub fn advance(
     let n = b.len();
     let p = model.p;
     let mass: Vec<f64> = (0..n).into_par_iter().map(|i| model.inertia(b.gas[i], env.immersion[i])).collect();
-    let lightest = crate::reduce::max(n, 0.0, |i| -mass[i]);
-    let subs = model.substeps(dt, -lightest, substep_cap);
+    let shortest = -crate::reduce::max(n, f64::NEG_INFINITY, |i| -model.contact_time(mass[i], radius[i]));
+    let subs = model.substeps(dt, shortest, substep_cap);
     let h = dt / subs as f64;
     let zeta = model.zeta;
-    let (kc, kh) = (p.collision_stiffness, p.cohesion_stiffness);
     let strength = p.bond_strength;
-    let wall_reach = if p.wall_cohesion && kh > 0.0 { strength / kh } else { 0.0 };
     let mut impulse = vec![DVec3::ZERO; n];
     let mut force = vec![DVec3::ZERO; n];
     let mut wall_holds = vec![false; n];
@@ -169,6 +184,7 @@ pub fn advance(
                     let overlap = radius[i] + radius[j] - dist;
                     let vn = (v[i] - v[j]).dot(nrm);
                     let m = collision::pair_mass(mass[i], mass[j]);
+                    let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
                     let nf = collision::normal_force(
                         overlap,
                         vn,
@@ -184,7 +200,8 @@ pub fn advance(
                 let mut bond_kept = false;
                 if let Some(s) = solids {
                     let bonded = wb[i] && dry[i];
-                    let reach = radius[i] + if bonded { wall_reach } else { 0.0 };
+                    let (kc, kh) = model.stiffness(radius[i]);
+                    let reach = radius[i] + if bonded && kh > 0.0 { strength / kh } else { 0.0 };
                     s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
                         let overlap = radius[i] - phi;
                         let vn = (v[i] - vw).dot(nrm);
@@ -219,6 +236,7 @@ pub fn advance(
                 if *bonded {
                     let (i, j) = (row[k] as usize, js[k] as usize);
                     let overlap = radius[i] + radius[j] - (x[i] - x[j]).length();
+                    let (_, kh) = model.stiffness(radius[i].min(radius[j]));
                     if overlap < 0.0 && -kh * overlap > strength {
                         *bonded = false;
                     }
