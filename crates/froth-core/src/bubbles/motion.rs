@@ -20,8 +20,11 @@
 //! (2) the drag is implicit: beta is evaluated at the slip at the start of a sub-step and the
 //!     velocity solved from (m/dt + beta) v' = m v/dt + F + beta v_fluid. The fixed point of
 //!     this update is the exact terminal velocity, whatever the step, and it cannot overshoot;
-//! (3) the contact forces are explicit, sub-stepped at a tenth of the shortest contact time
-//!     (symplectic Euler: velocity, then position with the new velocity).
+//! (3) the contact forces are explicit, sub-stepped at 1/25 of the shortest contact time,
+//!     with velocity Verlet (half kick, drift, forces, half kick; the dashpot sees the
+//!     half-step velocity). Symplectic Euler was tried first: with ten sub-steps per contact
+//!     it gave a restitution of 0.21 for a set 0.25, velocity Verlet 0.233; at 1/25 the error
+//!     is 3 % or less (tests/bubbles.rs).
 //! Forces are gathered per bubble from its rows of `Pairs`, reading only the state at the
 //! start of the sub-step, so the result does not depend on the thread count.
 
@@ -123,12 +126,121 @@ impl<'a> Model<'a> {
         let (kc, kh) = self.stiffness(r);
         collision::contact_time(kc.max(kh), 0.5 * m, self.zeta)
     }
-    /// Sub-steps for a step `dt`: a tenth of the shortest contact time, at most `cap`.
+    /// Sub-steps for a step `dt`: 1/25 of the shortest contact time, at most `cap` (the
+    /// restitution of a wall contact is then within 3 % of the set value; at 1/10 it was 7 %).
     pub fn substeps(&self, dt: f64, shortest_contact: f64, cap: usize) -> usize {
         if !(shortest_contact > 0.0 && shortest_contact.is_finite()) {
             return 1;
         }
-        ((dt / (0.1 * shortest_contact)).ceil() as usize).clamp(1, cap)
+        ((dt / (0.04 * shortest_contact)).ceil() as usize).clamp(1, cap)
+    }
+}
+
+/// Everything a sub-step reads.
+struct Step<'a> {
+    radius: &'a [f64],
+    solids: Option<&'a Solids>,
+    env: &'a Surroundings,
+    model: &'a Model<'a>,
+    mass: &'a [f64],
+    strength: f64,
+    zeta: f64,
+    external: Option<&'a [DVec3]>,
+}
+
+impl Step<'_> {
+    /// Buoyancy, contacts, walls and external forces at the current state; then breaks the
+    /// bonds stretched beyond their strength (both rows of a pair decide alike: the overlap
+    /// and the bond flag are the same from either side).
+    fn forces(&self, b: &BubbleParticles, pairs: &mut Pairs, force: &mut [DVec3], wall_holds: &mut [bool]) {
+        let (radius, mass, model, zeta, strength) = (self.radius, self.mass, self.model, self.zeta, self.strength);
+        {
+            let (x, v, dry, wb) = (&b.x, &b.v, &b.dry, &b.wall_bond);
+            let pr: &Pairs = pairs;
+            force.par_iter_mut().zip(wall_holds.par_iter_mut()).enumerate().for_each(|(i, (f, holds))| {
+                let mut sum = model.buoyancy(b.gas[i], self.env.immersion[i]);
+                for k in pr.range(i) {
+                    let j = pr.j[k] as usize;
+                    let d = x[i] - x[j];
+                    let dist = d.length();
+                    if dist <= 0.0 {
+                        continue;
+                    }
+                    let nrm = d / dist;
+                    let overlap = radius[i] + radius[j] - dist;
+                    let vn = (v[i] - v[j]).dot(nrm);
+                    let m = collision::pair_mass(mass[i], mass[j]);
+                    let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
+                    let nf = collision::normal_force(
+                        overlap,
+                        vn,
+                        kc,
+                        kh,
+                        collision::damping(kc, m, zeta),
+                        collision::damping(kh, m, zeta),
+                        pr.bonded[k],
+                        strength,
+                    );
+                    sum += nrm * nf.force;
+                }
+                let mut bond_kept = false;
+                if let Some(s) = self.solids {
+                    let bonded = wb[i] && dry[i];
+                    let (kc, kh) = model.stiffness(radius[i]);
+                    let reach = radius[i] + if bonded && kh > 0.0 { strength / kh } else { 0.0 };
+                    s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
+                        let overlap = radius[i] - phi;
+                        let vn = (v[i] - vw).dot(nrm);
+                        let m = mass[i];
+                        let Normal { force, bond_holds } = collision::normal_force(
+                            overlap,
+                            vn,
+                            kc,
+                            kh,
+                            collision::damping(kc, m, zeta),
+                            collision::damping(kh, m, zeta),
+                            bonded,
+                            strength,
+                        );
+                        sum += nrm * force;
+                        bond_kept |= bond_holds;
+                    });
+                }
+                if let Some(e) = self.external {
+                    sum += e[i];
+                }
+                *f = sum;
+                *holds = bond_kept;
+            });
+        }
+        let x = &b.x;
+        let (row, js) = (&pairs.row, &pairs.j);
+        pairs.bonded.par_iter_mut().enumerate().for_each(|(k, bonded)| {
+            if *bonded {
+                let (i, j) = (row[k] as usize, js[k] as usize);
+                let overlap = radius[i] + radius[j] - (x[i] - x[j]).length();
+                let (_, kh) = model.stiffness(radius[i].min(radius[j]));
+                if overlap < 0.0 && -kh * overlap > strength {
+                    *bonded = false;
+                }
+            }
+        });
+    }
+
+    /// v <- v + tau F / m with the drag implicit: (m/tau + beta) v' = m v/tau + F + beta v_f.
+    fn kick(&self, b: &mut BubbleParticles, force: &[DVec3], impulse: &mut [DVec3], tau: f64) {
+        let (env, model, radius, mass) = (self.env, self.model, self.radius, self.mass);
+        b.v.par_iter_mut().zip(impulse.par_iter_mut()).enumerate().for_each(|(i, (vi, ji))| {
+            let s = env.immersion[i];
+            let vf = env.fluid_velocity[i];
+            let (bl, ba) = model.betas(radius[i], (*vi - vf).length(), vi.length());
+            let bl = s * bl * env.drag_factor[i];
+            let ba = (1.0 - s) * ba;
+            let m = mass[i];
+            let vnew = (*vi * (m / tau) + force[i] + vf * bl) / (m / tau + bl + ba);
+            *ji += (vf - vnew) * (bl * tau);
+            *vi = vnew;
+        });
     }
 }
 
@@ -166,114 +278,29 @@ pub fn advance(
     let mut impulse = vec![DVec3::ZERO; n];
     let mut force = vec![DVec3::ZERO; n];
     let mut wall_holds = vec![false; n];
+    let ctx = Step { radius, solids, env, model, mass: &mass, strength, zeta, external };
+    ctx.forces(b, pairs, &mut force, &mut wall_holds);
     for _ in 0..subs {
-        // Forces from the state at the start of the sub-step.
-        {
-            let (x, v, dry, wb) = (&b.x, &b.v, &b.dry, &b.wall_bond);
-            let pr: &Pairs = pairs;
-            force.par_iter_mut().zip(wall_holds.par_iter_mut()).enumerate().for_each(|(i, (f, holds))| {
-                let mut sum = model.buoyancy(b.gas[i], env.immersion[i]);
-                for k in pr.range(i) {
-                    let j = pr.j[k] as usize;
-                    let d = x[i] - x[j];
-                    let dist = d.length();
-                    if dist <= 0.0 {
-                        continue;
-                    }
-                    let nrm = d / dist;
-                    let overlap = radius[i] + radius[j] - dist;
-                    let vn = (v[i] - v[j]).dot(nrm);
-                    let m = collision::pair_mass(mass[i], mass[j]);
-                    let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
-                    let nf = collision::normal_force(
-                        overlap,
-                        vn,
-                        kc,
-                        kh,
-                        collision::damping(kc, m, zeta),
-                        collision::damping(kh, m, zeta),
-                        pr.bonded[k],
-                        strength,
-                    );
-                    sum += nrm * nf.force;
-                }
-                let mut bond_kept = false;
-                if let Some(s) = solids {
-                    let bonded = wb[i] && dry[i];
-                    let (kc, kh) = model.stiffness(radius[i]);
-                    let reach = radius[i] + if bonded && kh > 0.0 { strength / kh } else { 0.0 };
-                    s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
-                        let overlap = radius[i] - phi;
-                        let vn = (v[i] - vw).dot(nrm);
-                        let m = mass[i];
-                        let Normal { force, bond_holds } = collision::normal_force(
-                            overlap,
-                            vn,
-                            kc,
-                            kh,
-                            collision::damping(kc, m, zeta),
-                            collision::damping(kh, m, zeta),
-                            bonded,
-                            strength,
-                        );
-                        sum += nrm * force;
-                        bond_kept |= bond_holds;
-                    });
-                }
-                if let Some(e) = external {
-                    sum += e[i];
-                }
-                *f = sum;
-                *holds = bond_kept;
-            });
-        }
-        // Bonds stretched beyond their strength break (both rows decide alike: the overlap
-        // and the bond flag of a pair are the same from either side).
-        {
-            let x = &b.x;
-            let (row, js) = (&pairs.row, &pairs.j);
-            pairs.bonded.par_iter_mut().enumerate().for_each(|(k, bonded)| {
-                if *bonded {
-                    let (i, j) = (row[k] as usize, js[k] as usize);
-                    let overlap = radius[i] + radius[j] - (x[i] - x[j]).length();
-                    let (_, kh) = model.stiffness(radius[i].min(radius[j]));
-                    if overlap < 0.0 && -kh * overlap > strength {
-                        *bonded = false;
-                    }
-                }
-            });
-        }
-        // Implicit drag, symplectic Euler.
-        {
-            let (x, v, wb) = (&mut b.x, &mut b.v, &mut b.wall_bond);
-            let dry = &b.dry;
-            x.par_iter_mut()
-                .zip(v.par_iter_mut())
-                .zip(wb.par_iter_mut())
-                .zip(impulse.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (((xi, vi), wbi), ji))| {
-                    let s = env.immersion[i];
-                    let vf = env.fluid_velocity[i];
-                    let (bl, ba) = model.betas(radius[i], (*vi - vf).length(), vi.length());
-                    let bl = s * bl * env.drag_factor[i];
-                    let ba = (1.0 - s) * ba;
-                    let m = mass[i];
-                    let vnew = (*vi * (m / h) + force[i] + vf * bl) / (m / h + bl + ba);
-                    *ji += (vf - vnew) * (bl * h);
-                    *vi = vnew;
-                    *xi += vnew * h;
-                    if *wbi && dry[i] {
-                        *wbi = wall_holds[i];
-                    }
-                });
-        }
-        if let Some(s) = solids {
-            let (x, v) = (&mut b.x, &mut b.v);
-            x.par_iter_mut().zip(v.par_iter_mut()).for_each(|(xi, vi)| {
-                s.push_out(xi, vi);
-            });
-        }
+        // Velocity Verlet: half kick, drift, forces at the new positions (damping with the
+        // half-step velocities), half kick. The drag is implicit in each half kick.
+        ctx.kick(b, &force, &mut impulse, 0.5 * h);
+        b.x.par_iter_mut().zip(b.v.par_iter()).for_each(|(x, &v)| *x += v * h);
+        ctx.forces(b, pairs, &mut force, &mut wall_holds);
+        ctx.kick(b, &force, &mut impulse, 0.5 * h);
+        let dry = &b.dry;
+        b.wall_bond.par_iter_mut().enumerate().for_each(|(i, wb)| {
+            if *wb && dry[i] {
+                *wb = wall_holds[i];
+            }
+        });
+    }
+    // A bubble that ended the step inside a solid is put back on its surface (the contact
+    // springs normally keep it out).
+    if let Some(s) = solids {
+        let (x, v) = (&mut b.x, &mut b.v);
+        x.par_iter_mut().zip(v.par_iter_mut()).for_each(|(xi, vi)| {
+            s.push_out(xi, vi);
+        });
     }
     b.age.par_iter_mut().for_each(|a| *a += dt);
     Report { substeps: subs, liquid_impulse: impulse }

@@ -1,0 +1,301 @@
+//! Bubbles and foam (sections 3.1-3.6): behaviour of the engine measured against the numbers
+//! the model must reproduce.
+
+mod common;
+use froth_core::bubbles::contacts::{self, Pairs};
+use froth_core::bubbles::motion::{self, Model, Surroundings};
+use froth_core::bubbles::{volume_of, BubbleParticles};
+use froth_core::params::*;
+use froth_core::{DVec3, World};
+use froth_nsearch::Grid;
+
+/// A world with bubbles and the given liquid block (None: no liquid).
+fn world(block: Option<(DVec3, f64)>, tank: DVec3, bubbles: BubbleParams, threads: usize) -> WorldParams {
+    let r = 0.003;
+    let mut p = common::column(r, tank, common::dfsph(), threads);
+    p.liquid.viscosity = Viscosity::Laminar { kinematic: 1e-4 };
+    p.solids = vec![common::tank(DVec3::ZERO, tank)];
+    if let Some(s) = p.solids.get_mut(0) {
+        if let froth_core::solids::Shape::Container { wall, .. } = &mut s.shape {
+            *wall = 0.006;
+        }
+    }
+    p.fluid_blocks = match block {
+        Some((size, gas)) => vec![FluidBlock { min: DVec3::ZERO, max: size, velocity: DVec3::ZERO, gas }],
+        None => vec![],
+    };
+    p.domain_min = DVec3::splat(-0.03);
+    p.domain_max = tank + DVec3::splat(0.03);
+    p.bubbles = Some(bubbles);
+    p
+}
+
+fn run_to(w: &mut World, t: f64) {
+    while w.time < t - 1e-12 {
+        w.step(t - w.time).unwrap();
+    }
+}
+
+/// No drag and no gravity: only the contact law acts.
+fn frictionless() -> BubbleParams {
+    let mut b = BubbleParams::default();
+    b.drag = DragLaw::Cleary2008 { coefficient: 0.0, switch_reynolds: f64::INFINITY };
+    b.liquid_viscosity = 1e-30;
+    b.air_viscosity = 1e-30;
+    b.wall_cohesion = false;
+    b.nucleation.site_density = 0.0;
+    b
+}
+
+/// A bubble thrown at the floor of a tank bounces back with e times its speed (eq. (1)-(2),
+/// damping from Table 1's collision coefficient).
+#[test]
+fn bubble_wall_restitution_matches_the_coefficient() {
+    for e in [0.25, 0.6] {
+        let mut b = frictionless();
+        b.restitution = e;
+        let mut p = world(None, DVec3::new(0.05, 0.05, 0.05), b, 2);
+        p.gravity = DVec3::ZERO;
+        let mut w = World::new(p).unwrap();
+        let r = 1e-3;
+        w.add_bubble(DVec3::new(0.025, 0.025, 0.003), DVec3::new(0.0, 0.0, -0.05), r, true);
+        run_to(&mut w, 0.2);
+        let v = w.bubbles.v[0];
+        let measured = v.z / 0.05;
+        eprintln!("e = {e}: measured restitution {measured}");
+        assert!((measured / e - 1.0).abs() < 0.03, "e = {e}: measured restitution {measured}");
+        assert!(w.bubbles.x[0].z > r, "the bubble left the floor: z = {}", w.bubbles.x[0].z);
+    }
+}
+
+/// Every mechanism on at once: nucleation, growth, coalescence, splitting, bursting, bubble
+/// sources, degassing, two-way coupling, a pour bringing in gas. All gas stays accounted for:
+/// dissolved + at sites + in bubbles + released + carried out = initial + brought in, to 1e-9.
+#[test]
+fn gas_is_conserved_with_every_mechanism_on() {
+    let mut b = BubbleParams::default();
+    b.coalescence_rate = 20.0;
+    b.splitting_rate = 10.0;
+    b.burst_half_life = 0.1;
+    b.two_way_coupling = true;
+    b.hindered_exponent = 2.39;
+    b.sources = vec![BubbleSource {
+        min: DVec3::new(0.01, 0.01, 0.005),
+        max: DVec3::new(0.04, 0.04, 0.01),
+        rate: 2000.0,
+        min_radius: 0.5e-3,
+        max_radius: 1.0e-3,
+        start: 0.0,
+        stop: 1.0,
+    }];
+    let tank = DVec3::new(0.05, 0.05, 0.1);
+    let mut p = world(Some((DVec3::new(0.05, 0.05, 0.04), 0.3)), tank, b, 2);
+    p.liquid.gas_diffusivity = 2e-5;
+    p.liquid.degassing_rate = 0.5;
+    p.liquid.gas_saturation = 0.02;
+    p.pours = vec![PourParams {
+        position: DVec3::new(0.025, 0.025, 0.09),
+        direction: DVec3::new(0.0, 0.0, -1.0),
+        diameter: 0.015,
+        speed: 0.5,
+        start: 0.0,
+        stop: 0.2,
+        gas: 0.3,
+    }];
+    let mut w = World::new(p).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 1..=8 {
+        run_to(&mut w, 0.05 * k as f64);
+        let want = w.counters.gas_initial + w.counters.gas_emitted;
+        worst = worst.max((w.gas_total() - want).abs() / want);
+    }
+    let c = &w.counters;
+    eprintln!(
+        "nucleated {} sourced {} coalesced {} split {} burst {} degassed {:.3e} released {:.3e} bubbles {} worst {worst:.2e}",
+        c.nucleated, c.sourced, c.coalesced, c.split, c.burst, c.gas_degassed, c.gas_released, w.bubbles.len()
+    );
+    assert!(c.nucleated > 0 && c.sourced > 0 && c.coalesced > 0 && c.split > 0 && c.burst > 0 && c.gas_degassed > 0.0);
+    assert!(worst < 1e-9, "gas budget off by {worst:e}");
+}
+
+/// Sites collect gas at Q = 2 pi R D (G - G_sat): twice the concentration or twice the
+/// diffusivity gives about twice the gas drawn to the sites, and about twice the bubbles.
+#[test]
+fn nucleation_rate_rises_with_concentration_and_diffusivity() {
+    let count = |gas: f64, d: f64| -> (u64, f64) {
+        let mut b = BubbleParams::default();
+        b.growth = false;
+        b.nucleation.site_density = 1.0e4; // 1 per cm^2
+        let tank = DVec3::new(0.05, 0.05, 0.08);
+        let mut p = world(Some((DVec3::new(0.05, 0.05, 0.05), gas)), tank, b, 2);
+        p.liquid.gas_diffusivity = d;
+        let mut w = World::new(p).unwrap();
+        run_to(&mut w, 0.3);
+        // Without growth, bursting or merging, bubbles hold what the sites gave them.
+        (w.counters.nucleated, w.gas_at_sites() + w.gas_in_bubbles())
+    };
+    let (base, q_base) = count(0.1, 1e-5);
+    let (rich, q_rich) = count(0.2, 1e-5);
+    let (fast, q_fast) = count(0.1, 2e-5);
+    eprintln!("nucleated: base {base} ({q_base:.3e} m^3), twice the gas {rich} ({q_rich:.3e}), twice the diffusivity {fast} ({q_fast:.3e})");
+    assert!(base > 100, "too few bubbles to judge a rate: {base}");
+    for (what, n, q) in [("concentration", rich, q_rich), ("diffusivity", fast, q_fast)] {
+        let flux = q / q_base;
+        let ratio = n as f64 / base as f64;
+        assert!((1.7..2.1).contains(&flux), "doubling the {what} changed the gas drawn {flux:.2}-fold");
+        assert!((1.6..2.4).contains(&ratio), "doubling the {what} changed the count {ratio:.2}-fold");
+    }
+}
+
+/// Dry bubbles burst with the set half-life: the survivors after one and two half-lives are
+/// N/2 and N/4 within three binomial standard deviations.
+#[test]
+fn burst_counts_follow_the_half_life() {
+    let mut b = frictionless();
+    b.burst_half_life = 0.2;
+    let mut p = world(None, DVec3::splat(0.3), b, 2);
+    p.gravity = DVec3::ZERO;
+    let mut w = World::new(p).unwrap();
+    let n = 4000;
+    for k in 0..n {
+        let (i, j, l) = (k % 16, (k / 16) % 16, k / 256);
+        w.add_bubble(DVec3::new(0.02 + 0.015 * i as f64, 0.02 + 0.015 * j as f64, 0.02 + 0.015 * l as f64), DVec3::ZERO, 1e-3, true);
+    }
+    let gas0 = w.gas_in_bubbles();
+    for (t, p_survive) in [(0.2, 0.5), (0.4, 0.25)] {
+        run_to(&mut w, t);
+        let left = w.bubbles.len() as f64;
+        let mean = n as f64 * p_survive;
+        let sd = (n as f64 * p_survive * (1.0 - p_survive)).sqrt();
+        eprintln!("t = {t}: {left} left, expected {mean} +- {sd:.1}");
+        assert!((left - mean).abs() < 3.0 * sd, "t = {t}: {left} bubbles left, expected {mean} +- {:.0}", 3.0 * sd);
+    }
+    assert_eq!(w.counters.burst as usize, n - w.bubbles.len());
+    let released = w.counters.gas_burst;
+    assert!(((released + w.gas_in_bubbles()) / gas0 - 1.0).abs() < 1e-12);
+}
+
+/// A raft of dry bubbles (6 x 6, touching, bonded) pushed gently at one edge moves as one;
+/// pulled apart at two edges it holds below its bond strength and parts above it.
+#[test]
+fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
+    let mut p = BubbleParams::default();
+    p.bond_strength = 2e-5;
+    p.collision_stiffness = 0.1;
+    p.cohesion_stiffness = 0.1;
+    let model = Model::new(&p, DVec3::ZERO, 1000.0);
+    let r = 1e-3;
+    let side = 6;
+    // `load(i, t)`: the external force on bubble i at time t (ramped over 20 ms).
+    let run = |load: &dyn Fn(usize, f64) -> DVec3| -> (BubbleParticles, usize, usize) {
+        let mut b = BubbleParticles::default();
+        for j in 0..side {
+            for i in 0..side {
+                b.push((j * side + i) as u64, DVec3::new(0.05 + 1.98 * r * i as f64, 0.05 + 1.98 * r * j as f64, 0.05), DVec3::ZERO, volume_of(r), 0.0, true, false);
+            }
+        }
+        let mut grid = Grid::new(DVec3::ZERO, DVec3::splat(0.2), 2.0 * r + 2.0 * r).unwrap();
+        let mut pairs = Pairs::default();
+        let mut bonds: Vec<(u64, u64)> = Vec::new();
+        let radius = vec![r; b.len()];
+        let env = Surroundings::uniform(b.len(), 0.0);
+        let dt = 1e-3;
+        let mut first = 0;
+        for step in 0..150 {
+            let t = step as f64 * dt;
+            grid.build(&b.x);
+            contacts::build(&mut pairs, &grid, &b.x, &radius, &b.dry, &b.id, &bonds, 2.0 * r);
+            let ext: Vec<DVec3> = (0..b.len()).map(|i| load(i, t) * (t / 0.02).min(1.0)).collect();
+            motion::advance(&mut b, &radius, &mut pairs, None, &env, &model, dt, Some(&ext), 10_000);
+            bonds = contacts::surviving_bonds(&pairs, &b.id, &b.dry);
+            if step == 0 {
+                first = bonds.len();
+            }
+        }
+        let n = bonds.len();
+        (b, first, n)
+    };
+    let left = |i: usize| i % side == 0;
+    let right = |i: usize| i % side == side - 1;
+    let width = |b: &BubbleParticles| -> f64 {
+        let xs: Vec<f64> = (0..b.len()).map(|i| b.x[i].x).collect();
+        xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    let w0 = 1.98 * r * (side - 1) as f64;
+    // Push: 0.2 x strength on each bubble of the left edge, towards +x.
+    let f = 0.2 * p.bond_strength;
+    let (b, first, n) = run(&|i, _| if left(i) { DVec3::new(f, 0.0, 0.0) } else { DVec3::ZERO });
+    let moved = b.x.iter().map(|x| x.x).sum::<f64>() / b.len() as f64 - (0.05 + 0.99 * r * (side - 1) as f64);
+    eprintln!("push: bonds {first} -> {n}, width {:.4} mm (rest {:.4}), moved {:.2} mm", width(&b) * 1e3, w0 * 1e3, moved * 1e3);
+    assert_eq!(first, 2 * side * (side - 1), "every touching neighbour pair is bonded");
+    assert_eq!(n, first, "a gentle push broke bonds");
+    assert!(moved > 5e-3, "the raft did not move as one: {moved}");
+    assert!((width(&b) / w0 - 1.0).abs() < 0.05);
+    // Pull below the bond strength: each row is a chain carrying the edge force.
+    let pull = |scale: f64| {
+        let f = scale * p.bond_strength;
+        run(&|i, _| {
+            if left(i) {
+                DVec3::new(-f, 0.0, 0.0)
+            } else if right(i) {
+                DVec3::new(f, 0.0, 0.0)
+            } else {
+                DVec3::ZERO
+            }
+        })
+    };
+    let (b, first, n) = pull(0.5);
+    eprintln!("pull 0.5: bonds {first} -> {n}, width {:.4} mm", width(&b) * 1e3);
+    assert_eq!(n, first, "a pull at half the bond strength broke bonds");
+    // Each of the five bonds of a row stretches by F/k = 0.1 mm under the pull (and relaxes its
+    // initial 1 % overlap): the raft widens by about 6 %, and no more.
+    assert!(width(&b) < w0 * 1.10, "the raft stretched too far: {}", width(&b));
+    let (b, first, n) = pull(2.0);
+    eprintln!("pull 2.0: bonds {first} -> {n}, width {:.4} mm", width(&b) * 1e3);
+    assert!(n < first, "a pull at twice the bond strength broke no bond");
+    assert!(width(&b) > 2.0 * w0, "the raft did not part: width {}", width(&b));
+}
+
+/// Bubbles released at the bottom of a column of carbonated liquid grow as they rise, and rise
+/// faster than the same bubbles without growth (buoyancy ~ r^3 beats drag ~ r^2): the paper's
+/// "larger and more separated as they rise". Without growth they rise at the terminal velocity
+/// of eqs. (3)-(6) through the SPH liquid.
+#[test]
+fn growing_bubbles_grow_and_rise_faster() {
+    let r0 = 0.45e-3;
+    let z_release = 0.0065;
+    let rise = |growth: bool| -> (f64, f64, f64) {
+        let mut b = BubbleParams::default();
+        b.growth = growth;
+        b.nucleation.site_density = 0.0;
+        b.sources = vec![BubbleSource {
+            min: DVec3::new(0.015, 0.015, 0.005),
+            max: DVec3::new(0.025, 0.025, 0.008),
+            rate: 300.0,
+            min_radius: r0,
+            max_radius: r0,
+            start: 0.0,
+            stop: 0.05,
+        }];
+        let tank = DVec3::new(0.04, 0.04, 0.14);
+        let mut p = world(Some((DVec3::new(0.04, 0.04, 0.12), 0.3)), tank, b, 2);
+        p.liquid.gas_diffusivity = 3e-5;
+        let mut w = World::new(p).unwrap();
+        run_to(&mut w, 0.25);
+        let n = w.bubbles.len() as f64;
+        let z = w.bubbles.x.iter().map(|x| x.z).sum::<f64>() / n;
+        let vz = w.bubbles.v.iter().map(|v| v.z).sum::<f64>() / n;
+        let d = w.bubbles.gas.iter().map(|&g| 2.0 * froth_core::bubbles::radius_of(g)).sum::<f64>() / n;
+        (z - z_release, vz, d)
+    };
+    let (z0, v0, d0) = rise(false);
+    let (z1, v1, d1) = rise(true);
+    // Eq. (6) with C_d = 0.2: u = sqrt(8 (rho_l - rho_g) g r / (3 C_d rho_l)).
+    let u = (8.0 * (1000.0 - 1.84) * 9.81 * r0 / (3.0 * 0.2 * 1000.0)).sqrt();
+    eprintln!("no growth: risen {z0:.4} m, speed {v0:.3} m/s (terminal {u:.3}), diameter {:.3} mm", d0 * 1e3);
+    eprintln!("growth:    risen {z1:.4} m, speed {v1:.3} m/s, diameter {:.3} mm", d1 * 1e3);
+    assert!((d0 - 2.0 * r0).abs() < 1e-9, "without growth the diameter stays 0.9 mm");
+    assert!((v0 / u - 1.0).abs() < 0.08, "rise speed {v0} vs terminal {u}");
+    assert!(d1 > 1.5 * d0, "bubbles did not grow: {d1}");
+    assert!(z1 > 1.2 * z0, "grown bubbles did not rise faster: {z1} vs {z0}");
+}
