@@ -18,20 +18,46 @@
 //! wall (the kernel support, four particle radii, reaches through a thin glass).
 
 use crate::kernel::Kernel;
-use froth_nsearch::Grid;
+use froth_nsearch::{Grid, NeighborList};
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// The liquid a consumer draws from.
+/// The liquid a consumer draws from, and the consumers' liquid neighbours.
 pub struct Liquid<'a> {
     pub kernel: &'a Kernel,
-    pub grid: &'a Grid,
     pub x: &'a [DVec3],
     pub volume: f64,
     pub saturation: f64,
+    /// Liquid particles within the kernel support of each consumer (built by `neighbours`).
+    pub nb: &'a NeighborList,
+    /// Consumer positions and sides (`side[c]`: only particles b with (x_b - x_c) . side >= 0
+    /// count; ZERO: all).
+    pub at: &'a [DVec3],
+    pub side: &'a [DVec3],
 }
 
-/// What the liquid looks like at a point: Shepard sum and excess concentration.
+/// The liquid neighbours of the consumers at `at`, from the liquid's grid.
+pub fn neighbours(out: &mut NeighborList, grid: &Grid, liquid_x: &[DVec3], at: &[DVec3], h: f64) {
+    out.build(at, grid, liquid_x, h, false);
+}
+
+impl Liquid<'_> {
+    /// Calls `f(b, w_cb)` for the liquid neighbours of consumer `c` on its side.
+    #[inline]
+    fn each(&self, c: usize, mut f: impl FnMut(usize, f64)) {
+        let (x, sd) = (self.at[c], self.side[c]);
+        for &b in self.nb.of(c) {
+            let b = b as usize;
+            let d = x - self.x[b];
+            if d.dot(sd) > 0.0 {
+                continue;
+            }
+            f(b, self.volume * self.kernel.w(d.length()));
+        }
+    }
+}
+
+/// What the liquid looks like at a consumer: Shepard sum, excess concentration, velocity.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Sample {
     /// sum_b V0 W (the liquid fraction, without solids).
@@ -42,57 +68,52 @@ pub struct Sample {
     pub velocity: DVec3,
 }
 
-/// `side`: only particles b with (x_b - x) . side > 0 count (ZERO: all).
-pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3], x: DVec3, side: DVec3) -> Sample {
-    let h = l.kernel.support();
-    let (mut sw, mut se, mut sv) = (0.0, 0.0, DVec3::ZERO);
-    l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
-        if d.dot(side) > 0.0 {
-            return;
-        }
-        let w = l.volume * l.kernel.w(d.length());
-        sw += w;
-        se += w * (gas[b] - l.saturation).max(0.0);
-        sv += v[b] * w;
-    });
-    if sw > 0.0 {
-        Sample { shepard: sw, excess: se / sw, velocity: sv / sw }
-    } else {
-        Sample::default()
-    }
+/// Samples the liquid at every consumer.
+pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3]) -> Vec<Sample> {
+    (0..l.at.len())
+        .into_par_iter()
+        .map(|c| {
+            let (mut sw, mut se, mut sv) = (0.0, 0.0, DVec3::ZERO);
+            l.each(c, |b, w| {
+                sw += w;
+                se += w * (gas[b] - l.saturation).max(0.0);
+                sv += v[b] * w;
+            });
+            if sw > 0.0 {
+                Sample { shepard: sw, excess: se / sw, velocity: sv / sw }
+            } else {
+                Sample::default()
+            }
+        })
+        .collect()
 }
 
-/// Takes gas from the liquid for consumers at `at` asking for `want` [m^3 each]; returns what
-/// each received. `gas` is the liquid's concentration column; `side[c]` as in `sample`.
-pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], side: &[DVec3], want: &[f64]) -> Vec<f64> {
-    let h = l.kernel.support();
+/// Takes gas from the liquid for the consumers asking for `want` [m^3 each]; returns what
+/// each received. `gas` is the liquid's concentration column.
+pub fn take(l: &Liquid, gas: &mut [f64], want: &[f64]) -> Vec<f64> {
     let v0 = l.volume;
     let sat = l.saturation;
     let excess = |g: f64| (g - sat).max(0.0) * v0;
+    let nc = l.at.len();
     // 1. shares
     let share: Vec<f64> = {
         let g: &[f64] = gas;
-        at.par_iter()
-            .zip(want.par_iter())
-            .enumerate()
-            .map(|(c, (&x, &q))| {
-                if q <= 0.0 {
+        (0..nc)
+            .into_par_iter()
+            .map(|c| {
+                if want[c] <= 0.0 {
                     return 0.0;
                 }
                 let (mut a, mut wmax) = (0.0, 0.0f64);
-                let sd = side[c];
-                l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
-                    if d.dot(sd) > 0.0 {
-                        return;
-                    }
-                    let w = v0 * l.kernel.w(d.length());
-                    a += w * excess(g[b]);
-                    if excess(g[b]) > 0.0 {
+                l.each(c, |b, w| {
+                    let e = excess(g[b]);
+                    a += w * e;
+                    if e > 0.0 {
                         wmax = wmax.max(w);
                     }
                 });
                 if a > 0.0 {
-                    (q / a).min(1.0 / wmax)
+                    (want[c] / a).min(1.0 / wmax)
                 } else {
                     0.0
                 }
@@ -101,14 +122,9 @@ pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], side: &[DVec3], want: &[f
     };
     // 2. asked-for fraction per particle (a scatter in the consumers' fixed order)
     let mut asked = vec![0.0; gas.len()];
-    for (c, &x) in at.iter().enumerate() {
+    for c in 0..nc {
         if share[c] > 0.0 {
-            let sd = side[c];
-            l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
-                if d.dot(sd) <= 0.0 {
-                    asked[b] += share[c] * v0 * l.kernel.w(d.length());
-                }
-            });
+            l.each(c, |b, w| asked[b] += share[c] * w);
         }
     }
     // 3. cap
@@ -116,20 +132,14 @@ pub fn take(l: &Liquid, gas: &mut [f64], at: &[DVec3], side: &[DVec3], want: &[f
     // 4. receive, then lose
     let got: Vec<f64> = {
         let g: &[f64] = gas;
-        at.par_iter()
-            .enumerate()
-            .map(|(c, &x)| {
+        (0..nc)
+            .into_par_iter()
+            .map(|c| {
                 if share[c] <= 0.0 {
                     return 0.0;
                 }
                 let mut sum = 0.0;
-                let sd = side[c];
-                l.grid.for_each_neighbor(x, l.x, h, None, |b, d| {
-                    if d.dot(sd) > 0.0 {
-                        return;
-                    }
-                    sum += scale[b] * share[c] * v0 * l.kernel.w(d.length()) * excess(g[b]);
-                });
+                l.each(c, |b, w| sum += scale[b] * share[c] * w * excess(g[b]));
                 sum
             })
             .collect()

@@ -74,6 +74,23 @@ pub struct Counters {
     pub bubbles_escaped: u64,
     /// Bubble sub-steps of the last step.
     pub bubble_substeps: usize,
+    /// Wall-clock seconds spent per stage so far.
+    pub timings: Timings,
+}
+
+/// Wall-clock seconds per stage, summed over the run (for `froth bench` and profiling).
+#[derive(Clone, Debug, Default)]
+pub struct Timings {
+    /// Stages 1-8 and 10: the liquid.
+    pub liquid: f64,
+    /// Stage 9: liquid sampled at bubbles and sites, gas transfer, nucleation.
+    pub gas_transfer: f64,
+    /// Bubble pairs and bonds.
+    pub bubble_pairs: f64,
+    /// Bubble motion (sub-steps).
+    pub bubble_motion: f64,
+    /// Coalescence, splitting, bursting, commit.
+    pub bubble_events: f64,
 }
 
 pub struct World {
@@ -105,6 +122,8 @@ pub struct World {
     pub bonds: Vec<(u64, u64)>,
     bubble_grid: Option<Grid>,
     bubble_pairs: Pairs,
+    /// Liquid neighbours of the gas consumers (sites, bubbles) this step.
+    consumer_nb: NeighborList,
     next_bubble_id: u64,
 }
 
@@ -150,6 +169,7 @@ impl World {
             bonds: Vec::new(),
             bubble_grid: None,
             bubble_pairs: Pairs::default(),
+            consumer_nb: NeighborList::default(),
             next_bubble_id: 0,
             params,
         };
@@ -266,6 +286,7 @@ impl World {
     }
 
     fn step_inner(&mut self, max_dt: f64) -> Result<f64, FrothError> {
+        let mut clock = std::time::Instant::now();
         let sort = self.counters.steps % self.params.sort_interval.max(1) as u64 == 0;
         // 1-2. neighbourhood, density, factor
         self.update_neighbors(sort);
@@ -385,7 +406,9 @@ impl World {
         }
         // 9. bubbles
         if self.params.bubbles.is_some() {
+            self.counters.timings.liquid += clock.elapsed().as_secs_f64();
             self.bubble_stage(dt);
+            clock = std::time::Instant::now();
         }
         // 10. advect, move bodies, emit, remove
         {
@@ -406,6 +429,7 @@ impl World {
         self.remove_escaped();
         self.check_finite()?;
         self.time = t_end;
+        self.counters.timings.liquid += clock.elapsed().as_secs_f64();
         self.counters.steps += 1;
         self.counters.last_dt = dt;
         self.fresh = false;
@@ -443,6 +467,12 @@ impl World {
     /// Stage 9: everything the bubbles do in one step (see the module comment for the order).
     fn bubble_stage(&mut self, dt: f64) {
         let Some(bp) = self.params.bubbles.as_ref() else { return };
+        let mut clock = std::time::Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = std::time::Instant::now();
+            *slot += (now - clock).as_secs_f64();
+            clock = now;
+        };
         let seed = self.params.seed;
         let step = self.counters.steps;
         let h = self.kernel.support();
@@ -451,16 +481,20 @@ impl World {
         // Bubble grid: cells of at least the largest contact reach; re-sort bubbles in Z-order.
         let r_max = reduce::max(self.bubbles.len(), 0.0, |i| radius_of(self.bubbles.gas[i]));
         let v_max = reduce::max(self.bubbles.len(), 0.0, |i| self.bubbles.v[i].length());
-        let bond_reach = if bp.cohesion_stiffness > 0.0 { bp.bond_strength / bp.cohesion_stiffness } else { 0.0 };
+        // The longest a bond stretches before it breaks: strength over the softest cohesion
+        // stiffness (that of the smallest bubble).
+        let r_min = -reduce::max(self.bubbles.len(), f64::NEG_INFINITY, |i| -radius_of(self.bubbles.gas[i]));
+        let k_soft = Model::new(bp, self.params.gravity, self.params.liquid.rest_density).stiffness(r_min.max(0.0)).1;
+        let bond_reach = if k_soft > 0.0 { bp.bond_strength / k_soft } else { 0.0 };
         let skin = (2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max).max(bond_reach.min(2.0 * r_max));
         let (lo, hi) = (self.params.domain_min, self.params.domain_max);
         let want_cell = (2.0 * r_max + skin).max((hi - lo).max_element() / 256.0).max(1e-5);
         let rebuild = match &self.bubble_grid {
             None => true,
-            Some(g) => g.cell_size() < want_cell || g.cell_size() > 3.0 * want_cell,
+            Some(g) => g.cell_size() < want_cell || g.cell_size() > 2.0 * want_cell,
         };
         if rebuild {
-            self.bubble_grid = Grid::new(lo, hi, 1.5 * want_cell).ok();
+            self.bubble_grid = Grid::new(lo, hi, 1.2 * want_cell).ok();
         }
         let Some(bgrid) = self.bubble_grid.as_mut() else { return };
         if !self.bubbles.is_empty() {
@@ -470,16 +504,38 @@ impl World {
             bgrid.assume_sorted();
         }
         let n = self.bubbles.len();
-        // What the liquid says at each bubble.
-        let lq = transfer::Liquid { kernel: &self.kernel, grid: &self.grid, x: &self.liquid.x, volume: v0, saturation: self.params.liquid.gas_saturation };
-        let samples: Vec<transfer::Sample> =
-            self.bubbles.x.par_iter().map(|&x| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x, DVec3::ZERO)).collect();
+        // The consumers of dissolved gas: nucleation sites (on their side of the wall), then
+        // bubbles; one neighbour search against the liquid serves sampling and the sinks.
         let solids = &self.solids;
+        let n_sites = if d_gas > 0.0 { self.sites.len() } else { 0 };
+        let site_world: Vec<(DVec3, DVec3)> =
+            (0..n_sites).map(|k| solids.to_world(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k])).collect();
+        let at: Vec<DVec3> = site_world.iter().map(|s| s.0).chain(self.bubbles.x.iter().copied()).collect();
+        let side: Vec<DVec3> = site_world.iter().map(|s| s.1).chain(std::iter::repeat_n(DVec3::ZERO, n)).collect();
+        transfer::neighbours(&mut self.consumer_nb, &self.grid, &self.liquid.x, &at, h);
+        let lq = transfer::Liquid {
+            kernel: &self.kernel,
+            x: &self.liquid.x,
+            volume: v0,
+            saturation: self.params.liquid.gas_saturation,
+            nb: &self.consumer_nb,
+            at: &at,
+            side: &side,
+        };
+        let all = transfer::sample(&lq, &self.liquid.gas, &self.liquid.v);
+        let (site_samples, samples) = all.split_at(n_sites);
         // Liquid fraction of the part of the kernel not inside a solid (psi: the solids' share),
         // so a bubble at the glass is judged by the liquid beside it, not by the glass.
         let phi: Vec<f64> = (0..n)
             .into_par_iter()
-            .map(|i| samples[i].shepard / (1.0 - solids.contact(self.bubbles.x[i]).psi).max(0.25))
+            .map(|i| {
+                let s = samples[i].shepard;
+                if s <= 0.0 {
+                    0.0
+                } else {
+                    s / (1.0 - solids.contact(self.bubbles.x[i]).psi).max(0.25)
+                }
+            })
             .collect();
         foam::update_state(&mut self.bubbles.dry, &phi, bp);
         let mut env = Surroundings {
@@ -504,38 +560,23 @@ impl World {
             }
         }
         // Gas to sites and growing bubbles: one draw from the liquid for all consumers.
-        let n_sites = self.sites.len();
-        let site_world: Vec<(DVec3, DVec3)> =
-            (0..n_sites).map(|k| solids.to_world(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k])).collect();
-        let mut at: Vec<DVec3> = Vec::with_capacity(n_sites + n);
-        let mut side: Vec<DVec3> = Vec::with_capacity(n_sites + n);
-        let mut want: Vec<f64> = Vec::with_capacity(n_sites + n);
-        let mut site_velocity = vec![DVec3::ZERO; n_sites];
+        let mut spawn: Vec<(DVec3, DVec3, f64)> = Vec::new();
         if d_gas > 0.0 {
-            let site_samples: Vec<transfer::Sample> =
-                site_world.par_iter().map(|&(x, nrm)| transfer::sample(&lq, &self.liquid.gas, &self.liquid.v, x, nrm)).collect();
+            let mut want: Vec<f64> = Vec::with_capacity(n_sites + n);
             for (k, s) in site_samples.iter().enumerate() {
-                at.push(site_world[k].0);
-                side.push(site_world[k].1);
                 // A site under liquid: the liquid on its side of the wall fills at least a fifth
                 // of its kernel.
                 let wet = s.shepard > 0.2;
                 want.push(if wet { nucleation::collection_rate(self.sites.critical_radius[k], d_gas, s.excess) * dt } else { 0.0 });
-                site_velocity[k] = s.velocity;
             }
             for i in 0..n {
-                at.push(self.bubbles.x[i]);
-                side.push(DVec3::ZERO);
                 let r = radius_of(self.bubbles.gas[i]);
                 // Growth: the diffusive flux to a sphere, 4 pi r D (G - G_sat), on the part of
                 // the bubble in the liquid.
                 let grow = bp.growth && !self.bubbles.dry[i];
                 want.push(if grow { 4.0 * std::f64::consts::PI * r * d_gas * samples[i].excess * env.immersion[i] * dt } else { 0.0 });
             }
-        }
-        let mut spawn: Vec<(DVec3, DVec3, f64)> = Vec::new();
-        if !at.is_empty() {
-            let got = transfer::take(&lq, &mut self.liquid.gas, &at, &side, &want);
+            let got = transfer::take(&lq, &mut self.liquid.gas, &want);
             for k in 0..n_sites {
                 self.sites.collected[k] += got[k];
                 let r = self.sites.critical_radius[k];
@@ -543,7 +584,7 @@ impl World {
                 if self.sites.collected[k] >= v {
                     self.sites.collected[k] -= v;
                     let (x, nrm) = site_world[k];
-                    spawn.push((x + nrm * (1.001 * r), site_velocity[k], v));
+                    spawn.push((x + nrm * (1.001 * r), site_samples[k].velocity, v));
                     self.sites.released[k] += 1;
                     self.sites.critical_radius[k] = nucleation::critical_radius(&bp.nucleation, seed, k as u64, self.sites.released[k]);
                     self.counters.nucleated += 1;
@@ -571,6 +612,7 @@ impl World {
                 self.counters.sourced += 1;
             }
         }
+        lap(&mut self.counters.timings.gas_transfer);
         // Pairs, bonds, wall bonds.
         let radius: Vec<f64> = self.bubbles.gas.par_iter().map(|&g| radius_of(g)).collect();
         if n > 0 {
@@ -587,9 +629,11 @@ impl World {
                     *wb = touching;
                 }
             });
+            lap(&mut self.counters.timings.bubble_pairs);
             let model = Model::new(bp, self.params.gravity, self.params.liquid.rest_density);
             let rep = motion::advance(&mut self.bubbles, &radius, &mut self.bubble_pairs, Some(solids), &env, &model, dt, None, 10_000);
             self.counters.bubble_substeps = rep.substeps;
+            lap(&mut self.counters.timings.bubble_motion);
             if bp.two_way_coupling {
                 // The drag's reaction, spread over the liquid within the support by kernel
                 // weight: sum_b m_p dv_b = -J exactly.
@@ -636,6 +680,7 @@ impl World {
             self.bubbles.push(self.next_bubble_id, x, v, gas, 0.0, false, false);
             self.next_bubble_id += 1;
         }
+        lap(&mut self.counters.timings.bubble_events);
     }
 
     /// Adds a bubble (scripted scenes and tests); its gas counts as brought in by an emitter.

@@ -282,6 +282,25 @@ impl World {
             .into_iter()
             .collect()
     }
+    /// Bubble sub-steps of the last step.
+    #[getter]
+    fn bubble_substeps(&self) -> usize {
+        self.inner.counters.bubble_substeps
+    }
+    /// Wall-clock seconds per stage so far: liquid, gas_transfer, bubble_pairs,
+    /// bubble_motion, bubble_events.
+    fn timings(&self) -> std::collections::BTreeMap<&'static str, f64> {
+        let t = &self.inner.counters.timings;
+        [
+            ("liquid", t.liquid),
+            ("gas_transfer", t.gas_transfer),
+            ("bubble_pairs", t.bubble_pairs),
+            ("bubble_motion", t.bubble_motion),
+            ("bubble_events", t.bubble_events),
+        ]
+        .into_iter()
+        .collect()
+    }
     /// wet, dry, head_top, head_bottom, mean_diameter, max_diameter (NaN when undefined).
     fn foam_summary(&self) -> std::collections::BTreeMap<&'static str, f64> {
         let f = self.inner.foam_summary();

@@ -143,6 +143,8 @@ struct Step<'a> {
     env: &'a Surroundings,
     model: &'a Model<'a>,
     mass: &'a [f64],
+    /// Bubbles that may touch a wall during this step (the others skip the wall search).
+    near_wall: &'a [bool],
     strength: f64,
     zeta: f64,
     external: Option<&'a [DVec3]>,
@@ -184,7 +186,7 @@ impl Step<'_> {
                     sum += nrm * nf.force;
                 }
                 let mut bond_kept = false;
-                if let Some(s) = self.solids {
+                if let (Some(s), true) = (self.solids, self.near_wall[i]) {
                     let bonded = wb[i] && dry[i];
                     let (kc, kh) = model.stiffness(radius[i]);
                     let reach = radius[i] + if bonded && kh > 0.0 { strength / kh } else { 0.0 };
@@ -278,7 +280,23 @@ pub fn advance(
     let mut impulse = vec![DVec3::ZERO; n];
     let mut force = vec![DVec3::ZERO; n];
     let mut wall_holds = vec![false; n];
-    let ctx = Step { radius, solids, env, model, mass: &mass, strength, zeta, external };
+    // Which bubbles can reach a wall within this step: their radius, the longest bond, twice
+    // what they travel at their present speed, and half a radius to spare.
+    let near_wall: Vec<bool> = match solids {
+        None => vec![false; n],
+        Some(s) => (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let (_, kh) = model.stiffness(radius[i]);
+                let bond = if kh > 0.0 { strength / kh } else { 0.0 };
+                let reach = 1.5 * radius[i] + bond + 2.0 * b.v[i].length() * dt;
+                let mut near = false;
+                s.surfaces_near(b.x[i], reach, |_, _, _, _| near = true);
+                near
+            })
+            .collect(),
+    };
+    let ctx = Step { radius, solids, env, model, mass: &mass, near_wall: &near_wall, strength, zeta, external };
     ctx.forces(b, pairs, &mut force, &mut wall_holds);
     for _ in 0..subs {
         // Velocity Verlet: half kick, drift, forces at the new positions (damping with the
