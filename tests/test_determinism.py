@@ -16,9 +16,10 @@ def digest(d):
 import pytest
 
 
-@pytest.mark.parametrize("scene,until", [("dambreak", "0.06"), ("ale", "0.2"), ("tank", "0.1")])
+@pytest.mark.parametrize("scene,until", [("dambreak", "0.06"), ("ale", "0.5"), ("tank", "0.15")])
 def test_frames_identical_across_thread_counts(tmp_path, scene, until):
-    """Covers a collapsing column, a pour (emitter, glass) and a moving body."""
+    """Covers a collapsing column, a pour with nucleating, growing bubbles and foam (emitter,
+    glass), and a moving body with bubbles from a source."""
     outs = []
     for threads in (1, 2):
         out = tmp_path / f"t{threads}"
