@@ -59,10 +59,12 @@ pub fn place(p: &NucleationParams, solids: &Solids, shapes: &[(String, Shape)], 
             continue;
         }
         let (lo, hi) = shape.local_bounds();
-        let ext = hi - lo;
-        // Cells about the kernel support, at most 256 per axis.
-        let c = cell_hint.max(ext.max_element() / 256.0);
+        // Cells about the kernel support, at most 256 per axis, over the bounds padded by a
+        // cell so the shell around a face on the bounds is sampled on both sides.
+        let c = cell_hint.max((hi - lo).max_element() / 256.0);
         let delta = 0.05 * c;
+        let (lo, hi) = (lo - DVec3::splat(c), hi + DVec3::splat(c));
+        let ext = hi - lo;
         let per_cell = p.site_density / delta * c * c * c;
         let dims = ((ext / c).ceil().max(DVec3::ONE)).as_uvec3();
         let half_diag = 0.5 * c * 3f64.sqrt();
@@ -90,6 +92,12 @@ pub fn place(p: &NucleationParams, solids: &Solids, shapes: &[(String, Shape)], 
                             continue;
                         }
                         let on = xl - n * phi;
+                        // Only points on the true surface: a tank's walls are a union of slabs
+                        // whose shared faces are not surfaces (a step off them along their
+                        // normal is still inside the solid).
+                        if solids.local_distance(k, on + n * (0.01 * delta)).0 <= 0.0 {
+                            continue;
+                        }
                         let (xw, _) = solids.to_world(k, on, n);
                         if xw.cmplt(domain.0).any() || xw.cmpgt(domain.1).any() {
                             continue;

@@ -583,7 +583,7 @@ impl World {
                 let v = volume_of(r);
                 if self.sites.collected[k] >= v {
                     self.sites.collected[k] -= v;
-                    let (x, nrm) = site_world[k];
+                    let (x, nrm) = solids.to_world_at_step_end(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k]);
                     spawn.push((x + nrm * (1.001 * r), site_samples[k].velocity, v));
                     self.sites.released[k] += 1;
                     self.sites.critical_radius[k] = nucleation::critical_radius(&bp.nucleation, seed, k as u64, self.sites.released[k]);

@@ -299,3 +299,121 @@ fn growing_bubbles_grow_and_rise_faster() {
     assert!(d1 > 1.5 * d0, "bubbles did not grow: {d1}");
     assert!(z1 > 1.2 * z0, "grown bubbles did not rise faster: {z1} vs {z0}");
 }
+
+/// Dry foam clings to a glass wall (the paper's head sticking to the glass): a dry bubble
+/// resting against a vertical wall in air creeps down it slowly, while one that is not bonded
+/// (wall cohesion off) falls freely.
+#[test]
+fn dry_bubbles_cling_to_walls() {
+    let fall = |cohesion: bool| -> f64 {
+        let mut b = BubbleParams::default();
+        b.wall_cohesion = cohesion;
+        b.nucleation.site_density = 0.0;
+        let p = world(None, DVec3::new(0.05, 0.05, 0.1), b, 2);
+        let mut w = World::new(p).unwrap();
+        let r = 1e-3;
+        // Touching the x = 0 wall, 8 cm up.
+        w.add_bubble(DVec3::new(0.999 * r, 0.025, 0.08), DVec3::ZERO, r, true);
+        run_to(&mut w, 0.2);
+        0.08 - w.bubbles.x[0].z
+    };
+    let stuck = fall(true);
+    let free = fall(false);
+    eprintln!("dropped in 0.2 s: bonded to the wall {:.2} mm, free {:.2} mm", stuck * 1e3, free * 1e3);
+    assert!(free > 0.05, "a free dry bubble should fall: {free}");
+    assert!(stuck < 0.1 * free, "the wall bond did not hold the bubble: {stuck} vs {free}");
+}
+
+/// Two-way coupling conserves momentum: in zero gravity, bubbles shot through a block of
+/// liquid at rest lose to drag exactly the momentum the liquid gains.
+#[test]
+fn two_way_coupling_conserves_momentum() {
+    let mut b = BubbleParams::default();
+    b.two_way_coupling = true;
+    b.nucleation.site_density = 0.0;
+    b.growth = false;
+    let mut p = world(Some((DVec3::splat(0.08), 0.0)), DVec3::splat(0.08), b, 2);
+    p.gravity = DVec3::ZERO;
+    p.solids.clear();
+    p.domain_min = DVec3::splat(-0.05);
+    p.domain_max = DVec3::splat(0.13);
+    let mut w = World::new(p).unwrap();
+    let v0 = DVec3::new(0.3, 0.0, 0.0);
+    for k in 0..50 {
+        let (i, j) = (k % 7, k / 7);
+        w.add_bubble(DVec3::new(0.03, 0.025 + 0.005 * i as f64, 0.025 + 0.005 * j as f64), v0, 0.8e-3, false);
+    }
+    let m_p = w.particle_mass();
+    let liquid_momentum = |w: &World| w.liquid.v.iter().fold(DVec3::ZERO, |a, &v| a + v * m_p);
+    let p0 = liquid_momentum(&w);
+    run_to(&mut w, 0.03);
+    // Bubble inertia in the liquid: gas plus added mass (all stay inside, immersion 1).
+    let bp = w.params.bubbles.clone().unwrap();
+    let rho = w.params.liquid.rest_density;
+    let lost = (0..w.bubbles.len()).fold(DVec3::ZERO, |a, i| a + (v0 - w.bubbles.v[i]) * (w.bubbles.gas[i] * (bp.gas_density + bp.added_mass * rho)));
+    let gained = liquid_momentum(&w) - p0;
+    eprintln!("bubbles lost {lost:?} N s, liquid gained {gained:?} N s");
+    assert!(lost.x > 0.0 && (gained.x / lost.x - 1.0).abs() < 0.02, "lost {lost:?}, gained {gained:?}");
+}
+
+/// Nucleation sites are placed uniformly per area of solid surface: a tank's count matches
+/// site_density times its surface area (inside, outside and rim) within 4 %.
+#[test]
+fn site_count_matches_density_times_area() {
+    let mut b = BubbleParams::default();
+    b.nucleation.site_density = 1e5;
+    let (a, c, wall) = (0.05, 0.1, 0.006);
+    let p = world(None, DVec3::new(a, a, c), b, 2);
+    let w = World::new(p).unwrap();
+    let (ao, co) = (a + 2.0 * wall, c + wall);
+    // Outer box surface less the opening, plus the cavity (floor and four walls).
+    let area = 2.0 * (ao * ao + 2.0 * ao * co) - a * a + a * a + 4.0 * a * c;
+    let expected = 1e5 * area;
+    let n = w.sites.len() as f64;
+    eprintln!("sites {n}, expected {expected:.0} (area {area:.5} m^2)");
+    assert!((n / expected - 1.0).abs() < 0.04, "{n} sites for {expected:.0} expected");
+    // Every site lies on the surface.
+    for k in 0..w.sites.len() {
+        let (phi, _) = w.solids.local_distance(0, w.sites.local_x[k]);
+        assert!(phi.abs() < 1e-9, "site {k} is {phi} m off the surface");
+    }
+}
+
+/// Sites on a moving body move with it: every bubble a moving block releases appears at the
+/// block's surface where the block is at that moment.
+#[test]
+fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
+    use froth_core::solids::motion::{Keyframe, Motion, Repeat};
+    use froth_core::solids::{Shape, SolidParams};
+    let mut b = BubbleParams::default();
+    b.nucleation.site_density = 3e4;
+    b.nucleation.solids = vec!["block".into()];
+    let tank = DVec3::new(0.12, 0.05, 0.08);
+    let mut p = world(Some((DVec3::new(0.12, 0.05, 0.07), 0.3)), tank, b, 2);
+    p.liquid.gas_diffusivity = 2e-5;
+    let key = |t: f64, x: f64| Keyframe { time: t, position: DVec3::new(x, 0.025, 0.03), rotation: froth_core::DQuat::IDENTITY };
+    p.solids.push(SolidParams {
+        name: "block".into(),
+        shape: Shape::Box { min: DVec3::splat(-0.01), max: DVec3::splat(0.01) },
+        position: DVec3::ZERO,
+        rotation: froth_core::DQuat::IDENTITY,
+        motion: Some(Motion { keyframes: vec![key(0.0, 0.03), key(0.4, 0.09)], repeat: Repeat::Hold }),
+        no_slip: false,
+    });
+    let mut w = World::new(p).unwrap();
+    let mut checked = 0;
+    while w.time < 0.4 - 1e-12 {
+        w.step(0.4 - w.time).unwrap();
+        let (pos, rot) = w.solids.bodies[1].pose;
+        for i in 0..w.bubbles.len() {
+            if w.bubbles.age[i] == 0.0 {
+                let (phi, _) = w.solids.local_distance(1, rot.inverse() * (w.bubbles.x[i] - pos));
+                let r = froth_core::bubbles::radius_of(w.bubbles.gas[i]);
+                assert!((phi - 1.001 * r).abs() < 0.05 * r, "new bubble {phi} m from the block, radius {r}");
+                checked += 1;
+            }
+        }
+    }
+    eprintln!("{checked} bubbles released by the moving block; it travelled 6 cm");
+    assert!(checked > 50, "too few bubbles from the block: {checked}");
+}

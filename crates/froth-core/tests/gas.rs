@@ -79,3 +79,41 @@ fn uniform_gas_stays_uniform() {
     let (lo, hi) = w.liquid.gas.iter().fold((f64::MAX, f64::MIN), |(a, b), &g| (a.min(g), b.max(g)));
     assert!((lo - 0.15).abs() < 1e-12 && (hi - 0.15).abs() < 1e-12, "{lo} {hi}");
 }
+
+/// Degassing: the free surface gives its excess gas to the air at the set rate; the liquid
+/// below the surface keeps its gas (no diffusion here), and the gas budget closes.
+#[test]
+fn free_surface_degasses_at_its_rate_and_the_inside_keeps_its_gas() {
+    let r = 0.005;
+    let size = DVec3::new(0.1, 0.1, 0.1);
+    let mut p = common::column(r, size, common::dfsph(), 2);
+    let (g0, sat, k) = (0.2, 0.05, 2.0);
+    p.fluid_blocks[0].gas = g0;
+    p.liquid.gas_saturation = sat;
+    p.liquid.degassing_rate = k;
+    let mut w = World::new(p).unwrap();
+    let ids_deep: Vec<u64> = (0..w.n_liquid()).filter(|&i| w.liquid.x[i].z < 0.05).map(|i| w.liquid.id[i]).collect();
+    let t = 0.5;
+    while w.time < t - 1e-12 {
+        w.step(t - w.time).unwrap();
+    }
+    let mut deep_changed = 0;
+    let mut top_excess = Vec::new();
+    for i in 0..w.n_liquid() {
+        if ids_deep.binary_search(&w.liquid.id[i]).is_ok() && w.liquid.gas[i] != g0 {
+            deep_changed += 1;
+        }
+        if w.liquid.x[i].z > 0.1 - 2.0 * r {
+            top_excess.push((w.liquid.gas[i] - sat) / (g0 - sat));
+        }
+    }
+    let mean_top = top_excess.iter().sum::<f64>() / top_excess.len() as f64;
+    let full_rate = (-k * t).exp();
+    eprintln!("top layer excess left {mean_top:.3} (all at the full rate: {full_rate:.3}); deep particles changed: {deep_changed}");
+    assert_eq!(deep_changed, 0, "particles below the surface lost gas");
+    assert!(mean_top >= full_rate - 1e-12 && mean_top < 0.8, "top layer kept {mean_top} of its excess");
+    let c = &w.counters;
+    let budget = w.gas_dissolved() + c.gas_released + c.gas_removed - c.gas_initial;
+    assert!(budget.abs() < 1e-12 * c.gas_initial, "budget {budget}");
+    assert!(c.gas_degassed > 0.0);
+}

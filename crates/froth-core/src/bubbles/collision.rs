@@ -18,6 +18,9 @@
 //! Cohesion (eq. (7)): between bonded dry bubbles the same law holds with dx < 0 (a tension),
 //! with the cohesion stiffness; a bond whose spring tension k_coh |dx| exceeds the bond strength
 //! breaks. Tension is judged on the spring part only, so both bubbles of a pair decide alike.
+//! A bond also carries a tangential dashpot with the same damping constant (`motion`): dry foam
+//! has a yield stress, and without shear resistance a head could not cling to a vertical glass
+//! wall at all. Wet contacts have no tangential force (the paper's lubricating liquid layer).
 
 /// Damping ratio zeta of a linear spring-dashpot with restitution `e` in (0, 1].
 pub fn damping_ratio(e: f64) -> f64 {

@@ -184,6 +184,13 @@ impl Step<'_> {
                         strength,
                     );
                     sum += nrm * nf.force;
+                    if pr.bonded[k] && nf.bond_holds {
+                        // Bonded dry foam resists shear through its films: a tangential dashpot
+                        // with the normal damping constant (wet contacts have none, as the
+                        // paper says: the liquid between them lubricates).
+                        let vt = (v[i] - v[j]) - nrm * vn;
+                        sum -= vt * collision::damping(kh, m, zeta);
+                    }
                 }
                 let mut bond_kept = false;
                 if let (Some(s), true) = (self.solids, self.near_wall[i]) {
@@ -205,6 +212,10 @@ impl Step<'_> {
                             strength,
                         );
                         sum += nrm * force;
+                        if bonded && bond_holds {
+                            let vt = (v[i] - vw) - nrm * vn;
+                            sum -= vt * collision::damping(kh, m, zeta);
+                        }
                         bond_kept |= bond_holds;
                     });
                 }

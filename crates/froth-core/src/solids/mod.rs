@@ -351,6 +351,15 @@ impl Solids {
         best
     }
 
+    /// As `to_world`, at the pose the body reaches at the end of the current step (bubbles
+    /// released by a moving body join it there, at the step's commit point).
+    #[inline]
+    pub fn to_world_at_step_end(&self, body: usize, xl: DVec3, nl: DVec3) -> (DVec3, DVec3) {
+        let b = &self.bodies[body];
+        let (p, q) = b.next.map(|(pose, _)| pose).unwrap_or(b.pose);
+        (p + q * xl, q * nl)
+    }
+
     /// World position and normal of a point given in body `body`'s frame, at its current pose.
     #[inline]
     pub fn to_world(&self, body: usize, xl: DVec3, nl: DVec3) -> (DVec3, DVec3) {
