@@ -60,7 +60,14 @@ impl Pour {
         }
         let layer = best.unwrap_or_default();
         let layer_spacing = layer.len() as f64 * particle_volume / area;
-        Pour { params, direction: dir, layer, layer_spacing, advanced: 0.0, guide_length: 2.0 * spacing }
+        Pour {
+            params,
+            direction: dir,
+            layer,
+            layer_spacing,
+            advanced: 0.0,
+            guide_length: 2.0 * spacing,
+        }
     }
 
     pub fn velocity(&self) -> DVec3 {

@@ -33,7 +33,14 @@ impl Kernel {
             KernelKind::CubicSpline => (8.0 / (PI * h3), 48.0 / (PI * h3)),
             KernelKind::Wendland => (21.0 / (2.0 * PI * h3), 21.0 / (2.0 * PI * h3)),
         };
-        let mut k = Kernel { kind, h, inv_h: 1.0 / h, norm, grad_norm, w0: 0.0 };
+        let mut k = Kernel {
+            kind,
+            h,
+            inv_h: 1.0 / h,
+            norm,
+            grad_norm,
+            w0: 0.0,
+        };
         k.w0 = k.w(0.0);
         k
     }
@@ -96,7 +103,11 @@ impl Kernel {
                     return DVec3::ZERO;
                 }
                 // grad = l * q(3q-2) * r/(|r| h) for q <= 1/2, -l (1-q)^2 r/(|r| h) beyond.
-                let g = if q <= 0.5 { q * (3.0 * q - 2.0) } else { -(1.0 - q) * (1.0 - q) };
+                let g = if q <= 0.5 {
+                    q * (3.0 * q - 2.0)
+                } else {
+                    -(1.0 - q) * (1.0 - q)
+                };
                 self.grad_norm * g / (rl * self.h)
             }
             KernelKind::Wendland => {
@@ -158,7 +169,11 @@ mod tests {
                     let mut dp = DVec3::ZERO;
                     dp[a] = e;
                     let fd = (k.w((x + dp).length()) - k.w((x - dp).length())) / (2.0 * e);
-                    assert!((fd - g[a]).abs() < 1e-5 * (1.0 + g.length()), "{kind:?} r={r} axis {a}: {fd} vs {}", g[a]);
+                    assert!(
+                        (fd - g[a]).abs() < 1e-5 * (1.0 + g.length()),
+                        "{kind:?} r={r} axis {a}: {fd} vs {}",
+                        g[a]
+                    );
                 }
             }
             assert_eq!(k.w(0.2000001), 0.0);

@@ -23,5 +23,10 @@ pub enum FrothError {
     #[error("{0}")]
     Setup(String),
     #[error("the simulation diverged at step {step} (t = {time:.6} s), particle id {particle}: {detail}")]
-    Diverged { step: u64, time: f64, particle: u64, detail: String },
+    Diverged {
+        step: u64,
+        time: f64,
+        particle: u64,
+        detail: String,
+    },
 }

@@ -49,7 +49,14 @@ pub fn critical_radius(p: &NucleationParams, seed: u64, site: u64, n: u64) -> f6
 }
 
 /// Places the sites on the solids named in `p` (all when empty), within the domain.
-pub fn place(p: &NucleationParams, solids: &Solids, shapes: &[(String, Shape)], seed: u64, domain: (DVec3, DVec3), cell_hint: f64) -> Sites {
+pub fn place(
+    p: &NucleationParams,
+    solids: &Solids,
+    shapes: &[(String, Shape)],
+    seed: u64,
+    domain: (DVec3, DVec3),
+    cell_hint: f64,
+) -> Sites {
     let mut sites = Sites::default();
     if p.site_density <= 0.0 {
         return sites;
@@ -78,7 +85,8 @@ pub fn place(p: &NucleationParams, solids: &Solids, shapes: &[(String, Shape)], 
                     if phi.abs() > half_diag + delta {
                         continue;
                     }
-                    let cell_seed = random::bits(seed, stream::SITE_PLACEMENT, k as u64, cell_index);
+                    let cell_seed =
+                        random::bits(seed, stream::SITE_PLACEMENT, k as u64, cell_index);
                     let count = (per_cell + random::uniform(cell_seed, 0, 0, 0, 0)).floor() as u64;
                     for m in 0..count {
                         let u = DVec3::new(

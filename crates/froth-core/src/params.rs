@@ -29,16 +29,23 @@ pub enum Viscosity {
     None,
     /// Physical (laminar) viscosity: the SPH Laplacian of Monaghan (2005) / Morris et al. (1997),
     /// with kinematic viscosity `nu` [m^2/s].
-    Laminar { kinematic: f64 },
+    Laminar {
+        kinematic: f64,
+    },
     /// Monaghan's artificial viscosity with coefficient `alpha` and a numerical sound speed `c`.
-    Artificial { alpha: f64, speed_of_sound: f64 },
+    Artificial {
+        alpha: f64,
+        speed_of_sound: f64,
+    },
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum SurfaceTension {
     None,
     /// Akinci, Akinci & Teschner (2013): cohesion and curvature minimisation, coefficient gamma.
-    Akinci2013 { coefficient: f64 },
+    Akinci2013 {
+        coefficient: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -129,7 +136,10 @@ pub enum DragLaw {
     /// C_d = 0.2) as Re crosses 1; the default switch is where both laws give the same force,
     /// Re = 24 / C_d, so the drag is continuous and equals eq. (5) below Re = 1 and eq. (6)
     /// above Re = 24 / C_d.
-    Cleary2008 { coefficient: f64, switch_reynolds: f64 },
+    Cleary2008 {
+        coefficient: f64,
+        switch_reynolds: f64,
+    },
     /// Schiller & Naumann (1933): C_d = 24/Re (1 + 0.15 Re^0.687), 0.44 above Re = 1000.
     SchillerNaumann,
     /// Tomiyama, Kataoka, Zun & Sakaguchi (1998), contaminated system:
@@ -228,7 +238,10 @@ impl Default for BubbleParams {
             surface_tension: 0.042,
             air_density: 1.2,
             air_viscosity: 1.8e-5,
-            drag: DragLaw::Cleary2008 { coefficient: 0.2, switch_reynolds: 120.0 },
+            drag: DragLaw::Cleary2008 {
+                coefficient: 0.2,
+                switch_reynolds: 120.0,
+            },
             added_mass: 0.5,
             restitution: 0.25,
             collision_stiffness: 0.01,
@@ -246,7 +259,12 @@ impl Default for BubbleParams {
             wet_above: 0.55,
             two_way_coupling: false,
             hindered_exponent: 0.0,
-            nucleation: NucleationParams { site_density: 5.0e4, min_radius: 0.4e-3, max_radius: 0.5e-3, solids: Vec::new() },
+            nucleation: NucleationParams {
+                site_density: 5.0e4,
+                min_radius: 0.4e-3,
+                max_radius: 0.5e-3,
+                solids: Vec::new(),
+            },
             sources: Vec::new(),
         }
     }

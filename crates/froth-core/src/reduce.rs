@@ -34,8 +34,16 @@ mod tests {
     #[test]
     fn sum_same_for_any_thread_count() {
         let f = |i: usize| ((i as f64) * 0.1).sin() * 1e-3 + 1.0 / (i as f64 + 1.0);
-        let s1 = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(|| super::sum(100_000, f));
-        let s3 = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap().install(|| super::sum(100_000, f));
+        let s1 = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| super::sum(100_000, f));
+        let s3 = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .unwrap()
+            .install(|| super::sum(100_000, f));
         assert_eq!(s1.to_bits(), s3.to_bits());
         let direct: f64 = (0..100_000).map(f).sum();
         assert!((s1 - direct).abs() < 1e-9 * direct.abs());

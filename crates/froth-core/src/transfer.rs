@@ -80,7 +80,11 @@ pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3]) -> Vec<Sample> {
                 sv += v[b] * w;
             });
             if sw > 0.0 {
-                Sample { shepard: sw, excess: se / sw, velocity: sv / sw }
+                Sample {
+                    shepard: sw,
+                    excess: se / sw,
+                    velocity: sv / sw,
+                }
             } else {
                 Sample::default()
             }
@@ -128,7 +132,10 @@ pub fn take(l: &Liquid, gas: &mut [f64], want: &[f64]) -> Vec<f64> {
         }
     }
     // 3. cap
-    let scale: Vec<f64> = asked.par_iter().map(|&a| if a > 1.0 { 1.0 / a } else { 1.0 }).collect();
+    let scale: Vec<f64> = asked
+        .par_iter()
+        .map(|&a| if a > 1.0 { 1.0 / a } else { 1.0 })
+        .collect();
     // 4. receive, then lose
     let got: Vec<f64> = {
         let g: &[f64] = gas;

@@ -22,16 +22,16 @@ use crate::bubbles::contacts::{self, Pairs};
 use crate::bubbles::motion::{self, Model, Surroundings};
 use crate::bubbles::{foam, radius_of, volume_of, BubbleParticles};
 use crate::emitters::Pour;
-use crate::nucleation::{self, Sites};
-use crate::random::{self, stream};
-use crate::transfer;
 use crate::kernel::Kernel;
 use crate::liquid::dfsph::{self, Mode, SolveSettings};
 use crate::liquid::{self, forces, wcsph, Ctx, LiquidParticles, Scratch};
+use crate::nucleation::{self, Sites};
 use crate::params::{PressureSolver, WorldParams};
+use crate::random::{self, stream};
 use crate::reduce;
 use crate::solids::volume::VolumeTables;
 use crate::solids::Solids;
+use crate::transfer;
 use crate::FrothError;
 use froth_nsearch::{Grid, NeighborList};
 use glam::DVec3;
@@ -136,16 +136,24 @@ impl World {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(params.threads)
             .build()
-            .map_err(|e| FrothError::Setup(format!("cannot start {} threads: {e}", params.threads)))?;
+            .map_err(|e| {
+                FrothError::Setup(format!("cannot start {} threads: {e}", params.threads))
+            })?;
         let pool = std::sync::Arc::new(pool);
         let (solids, grid) = pool.install(|| -> Result<_, FrothError> {
             let tables = VolumeTables::new(&kernel, spacing, particle_volume);
             let octant = crate::solids::box_volume::OctantTable::new(&kernel);
-            let solids = Solids::new(&params.solids, tables, octant, spacing, 0.0).map_err(FrothError::Setup)?;
-            let grid = Grid::new(params.domain_min, params.domain_max, kernel.support()).map_err(|e| FrothError::Setup(e.0))?;
+            let solids = Solids::new(&params.solids, tables, octant, spacing, 0.0)
+                .map_err(FrothError::Setup)?;
+            let grid = Grid::new(params.domain_min, params.domain_max, kernel.support())
+                .map_err(|e| FrothError::Setup(e.0))?;
             Ok((solids, grid))
         })?;
-        let pours = params.pours.iter().map(|p| Pour::new(p.clone(), spacing, particle_volume)).collect();
+        let pours = params
+            .pours
+            .iter()
+            .map(|p| Pour::new(p.clone(), spacing, particle_volume))
+            .collect();
         let mut world = World {
             kernel,
             liquid: LiquidParticles::default(),
@@ -176,9 +184,21 @@ impl World {
         world.fill_blocks();
         world.counters.gas_initial = world.gas_dissolved();
         if let Some(bp) = &world.params.bubbles {
-            let shapes: Vec<_> = world.params.solids.iter().map(|s| (s.name.clone(), s.shape.clone())).collect();
+            let shapes: Vec<_> = world
+                .params
+                .solids
+                .iter()
+                .map(|s| (s.name.clone(), s.shape.clone()))
+                .collect();
             let domain = (world.params.domain_min, world.params.domain_max);
-            world.sites = nucleation::place(&bp.nucleation, &world.solids, &shapes, world.params.seed, domain, world.kernel.support());
+            world.sites = nucleation::place(
+                &bp.nucleation,
+                &world.solids,
+                &shapes,
+                world.params.seed,
+                domain,
+                world.kernel.support(),
+            );
         }
         Ok(world)
     }
@@ -192,11 +212,16 @@ impl World {
         let blocks = self.params.fluid_blocks.clone();
         for b in &blocks {
             let n = |lo: f64, hi: f64| (((hi - lo) / d) + 1e-9).floor().max(0.0) as usize;
-            let (nx, ny, nz) = (n(b.min.x, b.max.x), n(b.min.y, b.max.y), n(b.min.z, b.max.z));
+            let (nx, ny, nz) = (
+                n(b.min.x, b.max.x),
+                n(b.min.y, b.max.y),
+                n(b.min.z, b.max.z),
+            );
             for k in 0..nz {
                 for j in 0..ny {
                     for i in 0..nx {
-                        let x = b.min + DVec3::new(r + i as f64 * d, r + j as f64 * d, r + k as f64 * d);
+                        let x = b.min
+                            + DVec3::new(r + i as f64 * d, r + j as f64 * d, r + k as f64 * d);
                         if !self.inside_domain(x) {
                             continue;
                         }
@@ -300,18 +325,40 @@ impl World {
         }
         let n = self.liquid.len();
         // 5. divergence-free solve
-        if let PressureSolver::Dfsph { divergence_solve: true, max_divergence_error, min_iterations, max_iterations, warm_start, .. } =
-            self.params.liquid.pressure.clone()
+        if let PressureSolver::Dfsph {
+            divergence_solve: true,
+            max_divergence_error,
+            min_iterations,
+            max_iterations,
+            warm_start,
+            ..
+        } = self.params.liquid.pressure.clone()
         {
             if !warm_start {
                 self.liquid.p_divergence.iter_mut().for_each(|p| *p = 0.0);
             }
             self.scratch.v_star.copy_from_slice(&self.liquid.v);
-            let settings = SolveSettings { tolerance: max_divergence_error, min_iterations, max_iterations };
-            let ctx = ctx(&self.kernel, &self.liquid.x, &self.solids, &self.fluid_nb, &self.pair_grad, &self.contact, self.particle_volume, self.full_neighbors);
+            let settings = SolveSettings {
+                tolerance: max_divergence_error,
+                min_iterations,
+                max_iterations,
+            };
+            let ctx = ctx(
+                &self.kernel,
+                &self.liquid.x,
+                &self.solids,
+                &self.fluid_nb,
+                &self.pair_grad,
+                &self.contact,
+                self.particle_volume,
+                self.full_neighbors,
+            );
             let rep = dfsph::solve(
                 &ctx,
-                Mode::Divergence { n_neighbors: &self.scratch.n_neighbors, min_neighbors: DIVERGENCE_MIN_NEIGHBORS },
+                Mode::Divergence {
+                    n_neighbors: &self.scratch.n_neighbors,
+                    min_neighbors: DIVERGENCE_MIN_NEIGHBORS,
+                },
                 &self.scratch.alpha,
                 &self.scratch.v_star,
                 &mut self.liquid.v,
@@ -327,7 +374,16 @@ impl World {
         // 6. non-pressure accelerations, predicted velocity
         {
             let lp = &self.params.liquid;
-            let ctx = ctx(&self.kernel, &self.liquid.x, &self.solids, &self.fluid_nb, &self.pair_grad, &self.contact, self.particle_volume, self.full_neighbors);
+            let ctx = ctx(
+                &self.kernel,
+                &self.liquid.x,
+                &self.solids,
+                &self.fluid_nb,
+                &self.pair_grad,
+                &self.contact,
+                self.particle_volume,
+                self.full_neighbors,
+            );
             forces::non_pressure(
                 &ctx,
                 &self.liquid.v,
@@ -340,17 +396,43 @@ impl World {
             );
         }
         {
-            let (v, a, vs) = (&mut self.liquid.v, &self.scratch.accel, &mut self.scratch.v_star);
-            vs.par_iter_mut().zip(v.par_iter()).zip(a.par_iter()).for_each(|((s, &vi), &ai)| *s = vi + dt * ai);
+            let (v, a, vs) = (
+                &mut self.liquid.v,
+                &self.scratch.accel,
+                &mut self.scratch.v_star,
+            );
+            vs.par_iter_mut()
+                .zip(v.par_iter())
+                .zip(a.par_iter())
+                .for_each(|((s, &vi), &ai)| *s = vi + dt * ai);
         }
         // 7. pressure
         match self.params.liquid.pressure.clone() {
-            PressureSolver::Dfsph { max_density_error, min_iterations, max_iterations, warm_start, .. } => {
+            PressureSolver::Dfsph {
+                max_density_error,
+                min_iterations,
+                max_iterations,
+                warm_start,
+                ..
+            } => {
                 if !warm_start {
                     self.liquid.p_density.iter_mut().for_each(|p| *p = 0.0);
                 }
-                let settings = SolveSettings { tolerance: max_density_error, min_iterations, max_iterations };
-                let ctx = ctx(&self.kernel, &self.liquid.x, &self.solids, &self.fluid_nb, &self.pair_grad, &self.contact, self.particle_volume, self.full_neighbors);
+                let settings = SolveSettings {
+                    tolerance: max_density_error,
+                    min_iterations,
+                    max_iterations,
+                };
+                let ctx = ctx(
+                    &self.kernel,
+                    &self.liquid.x,
+                    &self.solids,
+                    &self.fluid_nb,
+                    &self.pair_grad,
+                    &self.contact,
+                    self.particle_volume,
+                    self.full_neighbors,
+                );
                 let rep = dfsph::solve(
                     &ctx,
                     Mode::Density(&self.scratch.density),
@@ -365,12 +447,16 @@ impl World {
                 );
                 self.counters.density_iterations = rep.iterations;
                 self.counters.density_error = rep.error;
-                self.counters.worst_density_error = self.counters.worst_density_error.max(rep.error);
+                self.counters.worst_density_error =
+                    self.counters.worst_density_error.max(rep.error);
                 if rep.error > max_density_error {
                     self.counters.steps_over_tolerance += 1;
                 }
             }
-            PressureSolver::Wcsph { speed_of_sound, exponent } => {
+            PressureSolver::Wcsph {
+                speed_of_sound,
+                exponent,
+            } => {
                 wcsph::equation_of_state(
                     &self.scratch.density,
                     &mut self.liquid.p_density,
@@ -378,20 +464,46 @@ impl World {
                     speed_of_sound,
                     exponent,
                 );
-                let ctx = ctx(&self.kernel, &self.liquid.x, &self.solids, &self.fluid_nb, &self.pair_grad, &self.contact, self.particle_volume, self.full_neighbors);
+                let ctx = ctx(
+                    &self.kernel,
+                    &self.liquid.x,
+                    &self.solids,
+                    &self.fluid_nb,
+                    &self.pair_grad,
+                    &self.contact,
+                    self.particle_volume,
+                    self.full_neighbors,
+                );
                 let p = &self.liquid.p_density;
                 let vs = &self.scratch.v_star;
-                self.liquid.v.par_iter_mut().enumerate().for_each(|(i, vi)| *vi = vs[i] + liquid::pressure_dv(&ctx, p, dt, i));
+                self.liquid
+                    .v
+                    .par_iter_mut()
+                    .enumerate()
+                    .for_each(|(i, vi)| *vi = vs[i] + liquid::pressure_dv(&ctx, p, dt, i));
                 let rho = &self.scratch.density;
-                self.counters.density_error = reduce::sum(n, |i| (rho[i] - 1.0).max(0.0)) / n.max(1) as f64;
+                self.counters.density_error =
+                    reduce::sum(n, |i| (rho[i] - 1.0).max(0.0)) / n.max(1) as f64;
                 self.counters.density_iterations = 1;
-                self.counters.worst_density_error = self.counters.worst_density_error.max(self.counters.density_error);
+                self.counters.worst_density_error = self
+                    .counters
+                    .worst_density_error
+                    .max(self.counters.density_error);
             }
         }
         // 8. guided stream particles; dissolved gas diffuses (eq. (8))
         self.guide_streams();
         if self.params.liquid.gas_diffusivity > 0.0 {
-            let ctx = ctx(&self.kernel, &self.liquid.x, &self.solids, &self.fluid_nb, &self.pair_grad, &self.contact, self.particle_volume, self.full_neighbors);
+            let ctx = ctx(
+                &self.kernel,
+                &self.liquid.x,
+                &self.solids,
+                &self.fluid_nb,
+                &self.pair_grad,
+                &self.contact,
+                self.particle_volume,
+                self.full_neighbors,
+            );
             liquid::gas::diffuse(
                 &ctx,
                 &mut self.liquid.gas,
@@ -413,7 +525,9 @@ impl World {
         // 10. advect, move bodies, emit, remove
         {
             let (x, v) = (&mut self.liquid.x, &self.liquid.v);
-            x.par_iter_mut().zip(v.par_iter()).for_each(|(xi, &vi)| *xi += dt * vi);
+            x.par_iter_mut()
+                .zip(v.par_iter())
+                .for_each(|(xi, &vi)| *xi += dt * vi);
         }
         // Safety net: nothing ends a step inside a solid (the pressure solve normally sees to it).
         {
@@ -437,9 +551,12 @@ impl World {
     }
 
     /// Free-surface degassing: a particle loses its excess gas at `degassing_rate` times its
-    /// surface weight, clamp((0.95 - rho~) / 0.25, 0, 1) (0 inside the liquid, where the
-    /// normalised density including the walls is 1; 1 at a free surface, where it is about
-    /// 0.6-0.7). The gas goes to the air.
+    /// surface weight, clamp((0.99 - rho~) / 0.04, 0, 1): 0 inside the liquid and at walls,
+    /// where the normalised density (walls included) is 1 to within the solver tolerance; 1 in
+    /// spray and on a moving surface; about 1/3 for the top layer of a surface at rest, which the
+    /// pressure solve packs to rho~ = 0.95-1. (The neighbour count was tried as the indicator and
+    /// marks liquid in tank corners as surface: a wall's boundary volume is a kernel-weighted
+    /// share, not a count.) The gas goes to the air.
     fn degas(&mut self, dt: f64) {
         let rate = self.params.liquid.degassing_rate;
         let sat = self.params.liquid.gas_saturation;
@@ -450,7 +567,7 @@ impl World {
             .par_iter_mut()
             .enumerate()
             .map(|(i, g)| {
-                let w = ((0.95 - rho[i]) / 0.25).clamp(0.0, 1.0);
+                let w = ((0.99 - rho[i]) / 0.04).clamp(0.0, 1.0);
                 if w <= 0.0 || *g <= sat {
                     return 0.0;
                 }
@@ -466,7 +583,9 @@ impl World {
 
     /// Stage 9: everything the bubbles do in one step (see the module comment for the order).
     fn bubble_stage(&mut self, dt: f64) {
-        let Some(bp) = self.params.bubbles.as_ref() else { return };
+        let Some(bp) = self.params.bubbles.as_ref() else {
+            return;
+        };
         let mut clock = std::time::Instant::now();
         let mut lap = |slot: &mut f64| {
             let now = std::time::Instant::now();
@@ -483,12 +602,23 @@ impl World {
         let v_max = reduce::max(self.bubbles.len(), 0.0, |i| self.bubbles.v[i].length());
         // The longest a bond stretches before it breaks: strength over the softest cohesion
         // stiffness (that of the smallest bubble).
-        let r_min = -reduce::max(self.bubbles.len(), f64::NEG_INFINITY, |i| -radius_of(self.bubbles.gas[i]));
-        let k_soft = Model::new(bp, self.params.gravity, self.params.liquid.rest_density).stiffness(r_min.max(0.0)).1;
-        let bond_reach = if k_soft > 0.0 { bp.bond_strength / k_soft } else { 0.0 };
-        let skin = (2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max).max(bond_reach.min(2.0 * r_max));
+        let r_min = -reduce::max(self.bubbles.len(), f64::NEG_INFINITY, |i| {
+            -radius_of(self.bubbles.gas[i])
+        });
+        let k_soft = Model::new(bp, self.params.gravity, self.params.liquid.rest_density)
+            .stiffness(r_min.max(0.0))
+            .1;
+        let bond_reach = if k_soft > 0.0 {
+            bp.bond_strength / k_soft
+        } else {
+            0.0
+        };
+        let skin = (2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max)
+            .max(bond_reach.min(2.0 * r_max));
         let (lo, hi) = (self.params.domain_min, self.params.domain_max);
-        let want_cell = (2.0 * r_max + skin).max((hi - lo).max_element() / 256.0).max(1e-5);
+        let want_cell = (2.0 * r_max + skin)
+            .max((hi - lo).max_element() / 256.0)
+            .max(1e-5);
         let rebuild = match &self.bubble_grid {
             None => true,
             Some(g) => g.cell_size() < want_cell || g.cell_size() > 2.0 * want_cell,
@@ -496,7 +626,9 @@ impl World {
         if rebuild {
             self.bubble_grid = Grid::new(lo, hi, 1.2 * want_cell).ok();
         }
-        let Some(bgrid) = self.bubble_grid.as_mut() else { return };
+        let Some(bgrid) = self.bubble_grid.as_mut() else {
+            return;
+        };
         if !self.bubbles.is_empty() {
             bgrid.build(&self.bubbles.x);
             let perm = bgrid.sorted_permutation().to_vec();
@@ -508,10 +640,25 @@ impl World {
         // bubbles; one neighbour search against the liquid serves sampling and the sinks.
         let solids = &self.solids;
         let n_sites = if d_gas > 0.0 { self.sites.len() } else { 0 };
-        let site_world: Vec<(DVec3, DVec3)> =
-            (0..n_sites).map(|k| solids.to_world(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k])).collect();
-        let at: Vec<DVec3> = site_world.iter().map(|s| s.0).chain(self.bubbles.x.iter().copied()).collect();
-        let side: Vec<DVec3> = site_world.iter().map(|s| s.1).chain(std::iter::repeat_n(DVec3::ZERO, n)).collect();
+        let site_world: Vec<(DVec3, DVec3)> = (0..n_sites)
+            .map(|k| {
+                solids.to_world(
+                    self.sites.body[k] as usize,
+                    self.sites.local_x[k],
+                    self.sites.local_normal[k],
+                )
+            })
+            .collect();
+        let at: Vec<DVec3> = site_world
+            .iter()
+            .map(|s| s.0)
+            .chain(self.bubbles.x.iter().copied())
+            .collect();
+        let side: Vec<DVec3> = site_world
+            .iter()
+            .map(|s| s.1)
+            .chain(std::iter::repeat_n(DVec3::ZERO, n))
+            .collect();
         transfer::neighbours(&mut self.consumer_nb, &self.grid, &self.liquid.x, &at, h);
         let lq = transfer::Liquid {
             kernel: &self.kernel,
@@ -553,7 +700,9 @@ impl World {
                     .into_par_iter()
                     .map(|i| {
                         let mut alpha = 0.0;
-                        g.for_each_neighbor(x[i], x, h, None, |j, d| alpha += gas[j] * k.w(d.length()));
+                        g.for_each_neighbor(x[i], x, h, None, |j, d| {
+                            alpha += gas[j] * k.w(d.length())
+                        });
                         (1.0 - alpha.min(0.9)).powf(1.0 - e)
                     })
                     .collect();
@@ -567,14 +716,27 @@ impl World {
                 // A site under liquid: the liquid on its side of the wall fills at least a fifth
                 // of its kernel.
                 let wet = s.shepard > 0.2;
-                want.push(if wet { nucleation::collection_rate(self.sites.critical_radius[k], d_gas, s.excess) * dt } else { 0.0 });
+                want.push(if wet {
+                    nucleation::collection_rate(self.sites.critical_radius[k], d_gas, s.excess) * dt
+                } else {
+                    0.0
+                });
             }
             for i in 0..n {
                 let r = radius_of(self.bubbles.gas[i]);
                 // Growth: the diffusive flux to a sphere, 4 pi r D (G - G_sat), on the part of
                 // the bubble in the liquid.
                 let grow = bp.growth && !self.bubbles.dry[i];
-                want.push(if grow { 4.0 * std::f64::consts::PI * r * d_gas * samples[i].excess * env.immersion[i] * dt } else { 0.0 });
+                want.push(if grow {
+                    4.0 * std::f64::consts::PI
+                        * r
+                        * d_gas
+                        * samples[i].excess
+                        * env.immersion[i]
+                        * dt
+                } else {
+                    0.0
+                });
             }
             let got = transfer::take(&lq, &mut self.liquid.gas, &want);
             for k in 0..n_sites {
@@ -583,10 +745,19 @@ impl World {
                 let v = volume_of(r);
                 if self.sites.collected[k] >= v {
                     self.sites.collected[k] -= v;
-                    let (x, nrm) = solids.to_world_at_step_end(self.sites.body[k] as usize, self.sites.local_x[k], self.sites.local_normal[k]);
+                    let (x, nrm) = solids.to_world_at_step_end(
+                        self.sites.body[k] as usize,
+                        self.sites.local_x[k],
+                        self.sites.local_normal[k],
+                    );
                     spawn.push((x + nrm * (1.001 * r), site_samples[k].velocity, v));
                     self.sites.released[k] += 1;
-                    self.sites.critical_radius[k] = nucleation::critical_radius(&bp.nucleation, seed, k as u64, self.sites.released[k]);
+                    self.sites.critical_radius[k] = nucleation::critical_radius(
+                        &bp.nucleation,
+                        seed,
+                        k as u64,
+                        self.sites.released[k],
+                    );
                     self.counters.nucleated += 1;
                 }
             }
@@ -601,9 +772,11 @@ impl World {
                 continue;
             }
             let span = (t + dt).min(src.stop) - t.max(src.start);
-            let count = (src.rate * span + random::uniform(seed, stream::SOURCE, k as u64, step, 0)).floor() as u64;
+            let count = (src.rate * span + random::uniform(seed, stream::SOURCE, k as u64, step, 0))
+                .floor() as u64;
             for m in 0..count {
-                let u = |c: u64| random::uniform(seed, stream::SOURCE, k as u64, step, 1 + 4 * m + c);
+                let u =
+                    |c: u64| random::uniform(seed, stream::SOURCE, k as u64, step, 1 + 4 * m + c);
                 let x = src.min + (src.max - src.min) * DVec3::new(u(0), u(1), u(2));
                 let r = src.min_radius + (src.max_radius - src.min_radius) * u(3);
                 let v = volume_of(r);
@@ -617,21 +790,44 @@ impl World {
         let radius: Vec<f64> = self.bubbles.gas.par_iter().map(|&g| radius_of(g)).collect();
         if n > 0 {
             let bgrid = self.bubble_grid.as_ref().expect("built above");
-            contacts::build(&mut self.bubble_pairs, bgrid, &self.bubbles.x, &radius, &self.bubbles.dry, &self.bubbles.id, &self.bonds, skin);
+            contacts::build(
+                &mut self.bubble_pairs,
+                bgrid,
+                &self.bubbles.x,
+                &radius,
+                &self.bubbles.dry,
+                &self.bubbles.id,
+                &self.bonds,
+                skin,
+            );
             let (x, dry) = (&self.bubbles.x, &self.bubbles.dry);
             let cohere = bp.wall_cohesion;
-            self.bubbles.wall_bond.par_iter_mut().enumerate().for_each(|(i, wb)| {
-                if !dry[i] || !cohere {
-                    *wb = false;
-                } else if !*wb {
-                    let mut touching = false;
-                    solids.surfaces_near(x[i], radius[i], |_, _, _, _| touching = true);
-                    *wb = touching;
-                }
-            });
+            self.bubbles
+                .wall_bond
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, wb)| {
+                    if !dry[i] || !cohere {
+                        *wb = false;
+                    } else if !*wb {
+                        let mut touching = false;
+                        solids.surfaces_near(x[i], radius[i], |_, _, _, _| touching = true);
+                        *wb = touching;
+                    }
+                });
             lap(&mut self.counters.timings.bubble_pairs);
             let model = Model::new(bp, self.params.gravity, self.params.liquid.rest_density);
-            let rep = motion::advance(&mut self.bubbles, &radius, &mut self.bubble_pairs, Some(solids), &env, &model, dt, None, 10_000);
+            let rep = motion::advance(
+                &mut self.bubbles,
+                &radius,
+                &mut self.bubble_pairs,
+                Some(solids),
+                &env,
+                &model,
+                dt,
+                None,
+                10_000,
+            );
             self.counters.bubble_substeps = rep.substeps;
             lap(&mut self.counters.timings.bubble_motion);
             if bp.two_way_coupling {
@@ -645,7 +841,9 @@ impl World {
                         continue;
                     }
                     let mut wsum = 0.0;
-                    g.for_each_neighbor(self.bubbles.x[i], xl, h, None, |_, d| wsum += k.w(d.length()));
+                    g.for_each_neighbor(self.bubbles.x[i], xl, h, None, |_, d| {
+                        wsum += k.w(d.length())
+                    });
                     if wsum <= 0.0 {
                         continue;
                     }
@@ -655,9 +853,18 @@ impl World {
                     });
                 }
             }
-            self.bonds = contacts::surviving_bonds(&self.bubble_pairs, &self.bubbles.id, &self.bubbles.dry);
+            self.bonds =
+                contacts::surviving_bonds(&self.bubble_pairs, &self.bubbles.id, &self.bubbles.dry);
             // Coalescence, splitting, bursting: the commit point.
-            let events = foam::events(&self.bubbles, &radius, &self.bubble_pairs, bp, seed, step, dt);
+            let events = foam::events(
+                &self.bubbles,
+                &radius,
+                &self.bubble_pairs,
+                bp,
+                seed,
+                step,
+                dt,
+            );
             let applied = foam::apply(&mut self.bubbles, &events, &mut self.next_bubble_id);
             self.counters.burst += applied.burst;
             self.counters.coalesced += applied.merged;
@@ -665,7 +872,12 @@ impl World {
             self.counters.gas_burst += applied.gas_burst;
             self.counters.gas_released += applied.gas_burst;
             // Bubbles that left the domain give their gas to the air.
-            let keep: Vec<bool> = self.bubbles.x.iter().map(|&x| self.inside_domain(x)).collect();
+            let keep: Vec<bool> = self
+                .bubbles
+                .x
+                .iter()
+                .map(|&x| self.inside_domain(x))
+                .collect();
             if keep.iter().any(|k| !k) {
                 for (i, k) in keep.iter().enumerate() {
                     if !k {
@@ -677,7 +889,8 @@ impl World {
             }
         }
         for (x, v, gas) in spawn {
-            self.bubbles.push(self.next_bubble_id, x, v, gas, 0.0, false, false);
+            self.bubbles
+                .push(self.next_bubble_id, x, v, gas, 0.0, false, false);
             self.next_bubble_id += 1;
         }
         lap(&mut self.counters.timings.bubble_events);
@@ -705,7 +918,11 @@ impl World {
     /// All gas the run accounts for: dissolved, at sites, in bubbles, released to the air and
     /// carried out of the domain. Equals `gas_initial + gas_emitted` (to rounding).
     pub fn gas_total(&self) -> f64 {
-        self.gas_dissolved() + self.gas_at_sites() + self.gas_in_bubbles() + self.counters.gas_released + self.counters.gas_removed
+        self.gas_dissolved()
+            + self.gas_at_sites()
+            + self.gas_in_bubbles()
+            + self.counters.gas_released
+            + self.counters.gas_removed
     }
 
     /// Summary of the foam for stats: wet and dry counts, the head (1st percentile of the
@@ -723,8 +940,14 @@ impl World {
         let n = b.len();
         let dry = b.dry.iter().filter(|d| **d).count();
         let r: Vec<f64> = b.gas.iter().map(|&g| radius_of(g)).collect();
-        let mut tops: Vec<f64> = (0..n).filter(|&i| b.dry[i]).map(|i| b.x[i].dot(up) + r[i]).collect();
-        let mut bottoms: Vec<f64> = (0..n).filter(|&i| b.dry[i]).map(|i| b.x[i].dot(up) - r[i]).collect();
+        let mut tops: Vec<f64> = (0..n)
+            .filter(|&i| b.dry[i])
+            .map(|i| b.x[i].dot(up) + r[i])
+            .collect();
+        let mut bottoms: Vec<f64> = (0..n)
+            .filter(|&i| b.dry[i])
+            .map(|i| b.x[i].dot(up) - r[i])
+            .collect();
         let pct = |v: &mut Vec<f64>, q: f64| -> f64 {
             if v.is_empty() {
                 return f64::NAN;
@@ -737,8 +960,16 @@ impl World {
             dry,
             head_top: pct(&mut tops, 0.99),
             head_bottom: pct(&mut bottoms, 0.01),
-            mean_diameter: if n > 0 { 2.0 * r.iter().sum::<f64>() / n as f64 } else { f64::NAN },
-            max_diameter: if n > 0 { 2.0 * r.iter().cloned().fold(0.0, f64::max) } else { f64::NAN },
+            mean_diameter: if n > 0 {
+                2.0 * r.iter().sum::<f64>() / n as f64
+            } else {
+                f64::NAN
+            },
+            max_diameter: if n > 0 {
+                2.0 * r.iter().cloned().fold(0.0, f64::max)
+            } else {
+                f64::NAN
+            },
         }
     }
 
@@ -750,16 +981,37 @@ impl World {
             self.grid.assume_sorted();
         }
         let h = self.kernel.support();
-        self.fluid_nb.build(&self.liquid.x, &self.grid, &self.liquid.x, h, true);
-        liquid::pair_gradients(&self.kernel, &self.liquid.x, &self.fluid_nb, self.particle_volume, &mut self.pair_grad);
+        self.fluid_nb
+            .build(&self.liquid.x, &self.grid, &self.liquid.x, h, true);
+        liquid::pair_gradients(
+            &self.kernel,
+            &self.liquid.x,
+            &self.fluid_nb,
+            self.particle_volume,
+            &mut self.pair_grad,
+        );
         self.scratch.resize(self.liquid.len());
         self.contact.resize(self.liquid.len(), Default::default());
         liquid::compute_contacts(&self.liquid.x, &self.solids, &mut self.contact);
     }
 
     fn compute_density(&mut self) {
-        let ctx = ctx(&self.kernel, &self.liquid.x, &self.solids, &self.fluid_nb, &self.pair_grad, &self.contact, self.particle_volume, self.full_neighbors);
-        liquid::density_and_factor(&ctx, &mut self.scratch.density, &mut self.scratch.alpha, &mut self.scratch.n_neighbors);
+        let ctx = ctx(
+            &self.kernel,
+            &self.liquid.x,
+            &self.solids,
+            &self.fluid_nb,
+            &self.pair_grad,
+            &self.contact,
+            self.particle_volume,
+            self.full_neighbors,
+        );
+        liquid::density_and_factor(
+            &ctx,
+            &mut self.scratch.density,
+            &mut self.scratch.alpha,
+            &mut self.scratch.n_neighbors,
+        );
         self.fresh = true;
     }
 
@@ -780,7 +1032,11 @@ impl World {
             }
         }
         vmax += self.params.gravity.length() * self.counters.last_dt.max(ts.min_dt);
-        let mut dt = if vmax > 0.0 { ts.cfl * 0.4 * d / vmax } else { ts.max_dt };
+        let mut dt = if vmax > 0.0 {
+            ts.cfl * 0.4 * d / vmax
+        } else {
+            ts.max_dt
+        };
         if let PressureSolver::Wcsph { speed_of_sound, .. } = self.params.liquid.pressure {
             dt = dt.min(ts.cfl * 0.4 * d / (speed_of_sound + vmax));
         }
@@ -798,18 +1054,21 @@ impl World {
         let t = self.time;
         let pours = &self.pours;
         let (x, v, g) = (&self.liquid.x, &mut self.liquid.v, &mut self.liquid.guide);
-        v.par_iter_mut().zip(g.par_iter_mut()).enumerate().for_each(|(i, (vi, gi))| {
-            if *gi == 0 {
-                return;
-            }
-            let p = &pours[*gi as usize - 1];
-            let along = (x[i] - p.params.position).dot(p.direction);
-            if p.active(t) && along < p.guide_length {
-                *vi = p.velocity();
-            } else {
-                *gi = 0;
-            }
-        });
+        v.par_iter_mut()
+            .zip(g.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (vi, gi))| {
+                if *gi == 0 {
+                    return;
+                }
+                let p = &pours[*gi as usize - 1];
+                let along = (x[i] - p.params.position).dot(p.direction);
+                if p.active(t) && along < p.guide_length {
+                    *vi = p.velocity();
+                } else {
+                    *gi = 0;
+                }
+            });
     }
 
     fn emit(&mut self, t: f64, dt: f64) {
@@ -826,10 +1085,20 @@ impl World {
     }
 
     fn remove_escaped(&mut self) {
-        let keep: Vec<bool> = self.liquid.x.iter().map(|&x| self.inside_domain(x)).collect();
+        let keep: Vec<bool> = self
+            .liquid
+            .x
+            .iter()
+            .map(|&x| self.inside_domain(x))
+            .collect();
         let removed = keep.iter().filter(|k| !**k).count();
         if removed > 0 {
-            let lost: f64 = keep.iter().zip(&self.liquid.gas).filter(|(k, _)| !**k).map(|(_, g)| *g).sum();
+            let lost: f64 = keep
+                .iter()
+                .zip(&self.liquid.gas)
+                .filter(|(k, _)| !**k)
+                .map(|(_, g)| *g)
+                .sum();
             self.counters.gas_removed += lost * self.particle_volume;
             self.liquid.retain(&keep);
             self.counters.removed += removed as u64;
@@ -837,7 +1106,12 @@ impl World {
     }
 
     fn check_finite(&self) -> Result<(), FrothError> {
-        let bad = self.liquid.x.iter().zip(&self.liquid.v).position(|(x, v)| !x.is_finite() || !v.is_finite());
+        let bad = self
+            .liquid
+            .x
+            .iter()
+            .zip(&self.liquid.v)
+            .position(|(x, v)| !x.is_finite() || !v.is_finite());
         match bad {
             None => Ok(()),
             Some(i) => Err(FrothError::Diverged {
@@ -874,5 +1148,14 @@ fn ctx<'a>(
     volume: f64,
     full_neighbors: f64,
 ) -> Ctx<'a> {
-    Ctx { kernel, x, fluid_nb, grad, solids, contact, volume, full_neighbors }
+    Ctx {
+        kernel,
+        x,
+        fluid_nb,
+        grad,
+        solids,
+        contact,
+        volume,
+        full_neighbors,
+    }
 }

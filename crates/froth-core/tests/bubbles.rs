@@ -10,7 +10,12 @@ use froth_core::{DVec3, World};
 use froth_nsearch::Grid;
 
 /// A world with bubbles and the given liquid block (None: no liquid).
-fn world(block: Option<(DVec3, f64)>, tank: DVec3, bubbles: BubbleParams, threads: usize) -> WorldParams {
+fn world(
+    block: Option<(DVec3, f64)>,
+    tank: DVec3,
+    bubbles: BubbleParams,
+    threads: usize,
+) -> WorldParams {
     let r = 0.003;
     let mut p = common::column(r, tank, common::dfsph(), threads);
     p.liquid.viscosity = Viscosity::Laminar { kinematic: 1e-4 };
@@ -21,7 +26,12 @@ fn world(block: Option<(DVec3, f64)>, tank: DVec3, bubbles: BubbleParams, thread
         }
     }
     p.fluid_blocks = match block {
-        Some((size, gas)) => vec![FluidBlock { min: DVec3::ZERO, max: size, velocity: DVec3::ZERO, gas }],
+        Some((size, gas)) => vec![FluidBlock {
+            min: DVec3::ZERO,
+            max: size,
+            velocity: DVec3::ZERO,
+            gas,
+        }],
         None => vec![],
     };
     p.domain_min = DVec3::splat(-0.03);
@@ -39,7 +49,10 @@ fn run_to(w: &mut World, t: f64) {
 /// No drag and no gravity: only the contact law acts.
 fn frictionless() -> BubbleParams {
     let mut b = BubbleParams::default();
-    b.drag = DragLaw::Cleary2008 { coefficient: 0.0, switch_reynolds: f64::INFINITY };
+    b.drag = DragLaw::Cleary2008 {
+        coefficient: 0.0,
+        switch_reynolds: f64::INFINITY,
+    };
     b.liquid_viscosity = 1e-30;
     b.air_viscosity = 1e-30;
     b.wall_cohesion = false;
@@ -58,13 +71,25 @@ fn bubble_wall_restitution_matches_the_coefficient() {
         p.gravity = DVec3::ZERO;
         let mut w = World::new(p).unwrap();
         let r = 1e-3;
-        w.add_bubble(DVec3::new(0.025, 0.025, 0.003), DVec3::new(0.0, 0.0, -0.05), r, true);
+        w.add_bubble(
+            DVec3::new(0.025, 0.025, 0.003),
+            DVec3::new(0.0, 0.0, -0.05),
+            r,
+            true,
+        );
         run_to(&mut w, 0.2);
         let v = w.bubbles.v[0];
         let measured = v.z / 0.05;
         eprintln!("e = {e}: measured restitution {measured}");
-        assert!((measured / e - 1.0).abs() < 0.03, "e = {e}: measured restitution {measured}");
-        assert!(w.bubbles.x[0].z > r, "the bubble left the floor: z = {}", w.bubbles.x[0].z);
+        assert!(
+            (measured / e - 1.0).abs() < 0.03,
+            "e = {e}: measured restitution {measured}"
+        );
+        assert!(
+            w.bubbles.x[0].z > r,
+            "the bubble left the floor: z = {}",
+            w.bubbles.x[0].z
+        );
     }
 }
 
@@ -114,7 +139,14 @@ fn gas_is_conserved_with_every_mechanism_on() {
         "nucleated {} sourced {} coalesced {} split {} burst {} degassed {:.3e} released {:.3e} bubbles {} worst {worst:.2e}",
         c.nucleated, c.sourced, c.coalesced, c.split, c.burst, c.gas_degassed, c.gas_released, w.bubbles.len()
     );
-    assert!(c.nucleated > 0 && c.sourced > 0 && c.coalesced > 0 && c.split > 0 && c.burst > 0 && c.gas_degassed > 0.0);
+    assert!(
+        c.nucleated > 0
+            && c.sourced > 0
+            && c.coalesced > 0
+            && c.split > 0
+            && c.burst > 0
+            && c.gas_degassed > 0.0
+    );
     assert!(worst < 1e-9, "gas budget off by {worst:e}");
 }
 
@@ -139,11 +171,20 @@ fn nucleation_rate_rises_with_concentration_and_diffusivity() {
     let (fast, q_fast) = count(0.1, 2e-5);
     eprintln!("nucleated: base {base} ({q_base:.3e} m^3), twice the gas {rich} ({q_rich:.3e}), twice the diffusivity {fast} ({q_fast:.3e})");
     assert!(base > 100, "too few bubbles to judge a rate: {base}");
-    for (what, n, q) in [("concentration", rich, q_rich), ("diffusivity", fast, q_fast)] {
+    for (what, n, q) in [
+        ("concentration", rich, q_rich),
+        ("diffusivity", fast, q_fast),
+    ] {
         let flux = q / q_base;
         let ratio = n as f64 / base as f64;
-        assert!((1.7..2.1).contains(&flux), "doubling the {what} changed the gas drawn {flux:.2}-fold");
-        assert!((1.6..2.4).contains(&ratio), "doubling the {what} changed the count {ratio:.2}-fold");
+        assert!(
+            (1.7..2.1).contains(&flux),
+            "doubling the {what} changed the gas drawn {flux:.2}-fold"
+        );
+        assert!(
+            (1.6..2.4).contains(&ratio),
+            "doubling the {what} changed the count {ratio:.2}-fold"
+        );
     }
 }
 
@@ -159,7 +200,16 @@ fn burst_counts_follow_the_half_life() {
     let n = 4000;
     for k in 0..n {
         let (i, j, l) = (k % 16, (k / 16) % 16, k / 256);
-        w.add_bubble(DVec3::new(0.02 + 0.015 * i as f64, 0.02 + 0.015 * j as f64, 0.02 + 0.015 * l as f64), DVec3::ZERO, 1e-3, true);
+        w.add_bubble(
+            DVec3::new(
+                0.02 + 0.015 * i as f64,
+                0.02 + 0.015 * j as f64,
+                0.02 + 0.015 * l as f64,
+            ),
+            DVec3::ZERO,
+            1e-3,
+            true,
+        );
     }
     let gas0 = w.gas_in_bubbles();
     for (t, p_survive) in [(0.2, 0.5), (0.4, 0.25)] {
@@ -168,7 +218,11 @@ fn burst_counts_follow_the_half_life() {
         let mean = n as f64 * p_survive;
         let sd = (n as f64 * p_survive * (1.0 - p_survive)).sqrt();
         eprintln!("t = {t}: {left} left, expected {mean} +- {sd:.1}");
-        assert!((left - mean).abs() < 3.0 * sd, "t = {t}: {left} bubbles left, expected {mean} +- {:.0}", 3.0 * sd);
+        assert!(
+            (left - mean).abs() < 3.0 * sd,
+            "t = {t}: {left} bubbles left, expected {mean} +- {:.0}",
+            3.0 * sd
+        );
     }
     assert_eq!(w.counters.burst as usize, n - w.bubbles.len());
     let released = w.counters.gas_burst;
@@ -191,7 +245,15 @@ fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
         let mut b = BubbleParticles::default();
         for j in 0..side {
             for i in 0..side {
-                b.push((j * side + i) as u64, DVec3::new(0.05 + 1.98 * r * i as f64, 0.05 + 1.98 * r * j as f64, 0.05), DVec3::ZERO, volume_of(r), 0.0, true, false);
+                b.push(
+                    (j * side + i) as u64,
+                    DVec3::new(0.05 + 1.98 * r * i as f64, 0.05 + 1.98 * r * j as f64, 0.05),
+                    DVec3::ZERO,
+                    volume_of(r),
+                    0.0,
+                    true,
+                    false,
+                );
             }
         }
         let mut grid = Grid::new(DVec3::ZERO, DVec3::splat(0.2), 2.0 * r + 2.0 * r).unwrap();
@@ -204,9 +266,30 @@ fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
         for step in 0..150 {
             let t = step as f64 * dt;
             grid.build(&b.x);
-            contacts::build(&mut pairs, &grid, &b.x, &radius, &b.dry, &b.id, &bonds, 2.0 * r);
-            let ext: Vec<DVec3> = (0..b.len()).map(|i| load(i, t) * (t / 0.02).min(1.0)).collect();
-            motion::advance(&mut b, &radius, &mut pairs, None, &env, &model, dt, Some(&ext), 10_000);
+            contacts::build(
+                &mut pairs,
+                &grid,
+                &b.x,
+                &radius,
+                &b.dry,
+                &b.id,
+                &bonds,
+                2.0 * r,
+            );
+            let ext: Vec<DVec3> = (0..b.len())
+                .map(|i| load(i, t) * (t / 0.02).min(1.0))
+                .collect();
+            motion::advance(
+                &mut b,
+                &radius,
+                &mut pairs,
+                None,
+                &env,
+                &model,
+                dt,
+                Some(&ext),
+                10_000,
+            );
             bonds = contacts::surviving_bonds(&pairs, &b.id, &b.dry);
             if step == 0 {
                 first = bonds.len();
@@ -224,10 +307,26 @@ fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
     let w0 = 1.98 * r * (side - 1) as f64;
     // Push: 0.2 x strength on each bubble of the left edge, towards +x.
     let f = 0.2 * p.bond_strength;
-    let (b, first, n) = run(&|i, _| if left(i) { DVec3::new(f, 0.0, 0.0) } else { DVec3::ZERO });
-    let moved = b.x.iter().map(|x| x.x).sum::<f64>() / b.len() as f64 - (0.05 + 0.99 * r * (side - 1) as f64);
-    eprintln!("push: bonds {first} -> {n}, width {:.4} mm (rest {:.4}), moved {:.2} mm", width(&b) * 1e3, w0 * 1e3, moved * 1e3);
-    assert_eq!(first, 2 * side * (side - 1), "every touching neighbour pair is bonded");
+    let (b, first, n) = run(&|i, _| {
+        if left(i) {
+            DVec3::new(f, 0.0, 0.0)
+        } else {
+            DVec3::ZERO
+        }
+    });
+    let moved = b.x.iter().map(|x| x.x).sum::<f64>() / b.len() as f64
+        - (0.05 + 0.99 * r * (side - 1) as f64);
+    eprintln!(
+        "push: bonds {first} -> {n}, width {:.4} mm (rest {:.4}), moved {:.2} mm",
+        width(&b) * 1e3,
+        w0 * 1e3,
+        moved * 1e3
+    );
+    assert_eq!(
+        first,
+        2 * side * (side - 1),
+        "every touching neighbour pair is bonded"
+    );
     assert_eq!(n, first, "a gentle push broke bonds");
     assert!(moved > 5e-3, "the raft did not move as one: {moved}");
     assert!((width(&b) / w0 - 1.0).abs() < 0.05);
@@ -245,15 +344,29 @@ fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
         })
     };
     let (b, first, n) = pull(0.5);
-    eprintln!("pull 0.5: bonds {first} -> {n}, width {:.4} mm", width(&b) * 1e3);
+    eprintln!(
+        "pull 0.5: bonds {first} -> {n}, width {:.4} mm",
+        width(&b) * 1e3
+    );
     assert_eq!(n, first, "a pull at half the bond strength broke bonds");
     // Each of the five bonds of a row stretches by F/k = 0.1 mm under the pull (and relaxes its
     // initial 1 % overlap): the raft widens by about 6 %, and no more.
-    assert!(width(&b) < w0 * 1.10, "the raft stretched too far: {}", width(&b));
+    assert!(
+        width(&b) < w0 * 1.10,
+        "the raft stretched too far: {}",
+        width(&b)
+    );
     let (b, first, n) = pull(2.0);
-    eprintln!("pull 2.0: bonds {first} -> {n}, width {:.4} mm", width(&b) * 1e3);
+    eprintln!(
+        "pull 2.0: bonds {first} -> {n}, width {:.4} mm",
+        width(&b) * 1e3
+    );
     assert!(n < first, "a pull at twice the bond strength broke no bond");
-    assert!(width(&b) > 2.0 * w0, "the raft did not part: width {}", width(&b));
+    assert!(
+        width(&b) > 2.0 * w0,
+        "the raft did not part: width {}",
+        width(&b)
+    );
 }
 
 /// Bubbles released at the bottom of a column of carbonated liquid grow as they rise, and rise
@@ -285,19 +398,40 @@ fn growing_bubbles_grow_and_rise_faster() {
         let n = w.bubbles.len() as f64;
         let z = w.bubbles.x.iter().map(|x| x.z).sum::<f64>() / n;
         let vz = w.bubbles.v.iter().map(|v| v.z).sum::<f64>() / n;
-        let d = w.bubbles.gas.iter().map(|&g| 2.0 * froth_core::bubbles::radius_of(g)).sum::<f64>() / n;
+        let d = w
+            .bubbles
+            .gas
+            .iter()
+            .map(|&g| 2.0 * froth_core::bubbles::radius_of(g))
+            .sum::<f64>()
+            / n;
         (z - z_release, vz, d)
     };
     let (z0, v0, d0) = rise(false);
     let (z1, v1, d1) = rise(true);
     // Eq. (6) with C_d = 0.2: u = sqrt(8 (rho_l - rho_g) g r / (3 C_d rho_l)).
     let u = (8.0 * (1000.0 - 1.84) * 9.81 * r0 / (3.0 * 0.2 * 1000.0)).sqrt();
-    eprintln!("no growth: risen {z0:.4} m, speed {v0:.3} m/s (terminal {u:.3}), diameter {:.3} mm", d0 * 1e3);
-    eprintln!("growth:    risen {z1:.4} m, speed {v1:.3} m/s, diameter {:.3} mm", d1 * 1e3);
-    assert!((d0 - 2.0 * r0).abs() < 1e-9, "without growth the diameter stays 0.9 mm");
-    assert!((v0 / u - 1.0).abs() < 0.08, "rise speed {v0} vs terminal {u}");
+    eprintln!(
+        "no growth: risen {z0:.4} m, speed {v0:.3} m/s (terminal {u:.3}), diameter {:.3} mm",
+        d0 * 1e3
+    );
+    eprintln!(
+        "growth:    risen {z1:.4} m, speed {v1:.3} m/s, diameter {:.3} mm",
+        d1 * 1e3
+    );
+    assert!(
+        (d0 - 2.0 * r0).abs() < 1e-9,
+        "without growth the diameter stays 0.9 mm"
+    );
+    assert!(
+        (v0 / u - 1.0).abs() < 0.08,
+        "rise speed {v0} vs terminal {u}"
+    );
     assert!(d1 > 1.5 * d0, "bubbles did not grow: {d1}");
-    assert!(z1 > 1.2 * z0, "grown bubbles did not rise faster: {z1} vs {z0}");
+    assert!(
+        z1 > 1.2 * z0,
+        "grown bubbles did not rise faster: {z1} vs {z0}"
+    );
 }
 
 /// Dry foam clings to a glass wall (the paper's head sticking to the glass): a dry bubble
@@ -319,9 +453,16 @@ fn dry_bubbles_cling_to_walls() {
     };
     let stuck = fall(true);
     let free = fall(false);
-    eprintln!("dropped in 0.2 s: bonded to the wall {:.2} mm, free {:.2} mm", stuck * 1e3, free * 1e3);
+    eprintln!(
+        "dropped in 0.2 s: bonded to the wall {:.2} mm, free {:.2} mm",
+        stuck * 1e3,
+        free * 1e3
+    );
     assert!(free > 0.05, "a free dry bubble should fall: {free}");
-    assert!(stuck < 0.1 * free, "the wall bond did not hold the bubble: {stuck} vs {free}");
+    assert!(
+        stuck < 0.1 * free,
+        "the wall bond did not hold the bubble: {stuck} vs {free}"
+    );
 }
 
 /// Two-way coupling conserves momentum: in zero gravity, bubbles shot through a block of
@@ -341,7 +482,12 @@ fn two_way_coupling_conserves_momentum() {
     let v0 = DVec3::new(0.3, 0.0, 0.0);
     for k in 0..50 {
         let (i, j) = (k % 7, k / 7);
-        w.add_bubble(DVec3::new(0.03, 0.025 + 0.005 * i as f64, 0.025 + 0.005 * j as f64), v0, 0.8e-3, false);
+        w.add_bubble(
+            DVec3::new(0.03, 0.025 + 0.005 * i as f64, 0.025 + 0.005 * j as f64),
+            v0,
+            0.8e-3,
+            false,
+        );
     }
     let m_p = w.particle_mass();
     let liquid_momentum = |w: &World| w.liquid.v.iter().fold(DVec3::ZERO, |a, &v| a + v * m_p);
@@ -350,10 +496,15 @@ fn two_way_coupling_conserves_momentum() {
     // Bubble inertia in the liquid: gas plus added mass (all stay inside, immersion 1).
     let bp = w.params.bubbles.clone().unwrap();
     let rho = w.params.liquid.rest_density;
-    let lost = (0..w.bubbles.len()).fold(DVec3::ZERO, |a, i| a + (v0 - w.bubbles.v[i]) * (w.bubbles.gas[i] * (bp.gas_density + bp.added_mass * rho)));
+    let lost = (0..w.bubbles.len()).fold(DVec3::ZERO, |a, i| {
+        a + (v0 - w.bubbles.v[i]) * (w.bubbles.gas[i] * (bp.gas_density + bp.added_mass * rho))
+    });
     let gained = liquid_momentum(&w) - p0;
     eprintln!("bubbles lost {lost:?} N s, liquid gained {gained:?} N s");
-    assert!(lost.x > 0.0 && (gained.x / lost.x - 1.0).abs() < 0.02, "lost {lost:?}, gained {gained:?}");
+    assert!(
+        lost.x > 0.0 && (gained.x / lost.x - 1.0).abs() < 0.02,
+        "lost {lost:?}, gained {gained:?}"
+    );
 }
 
 /// Nucleation sites are placed uniformly per area of solid surface: a tank's count matches
@@ -371,7 +522,10 @@ fn site_count_matches_density_times_area() {
     let expected = 1e5 * area;
     let n = w.sites.len() as f64;
     eprintln!("sites {n}, expected {expected:.0} (area {area:.5} m^2)");
-    assert!((n / expected - 1.0).abs() < 0.04, "{n} sites for {expected:.0} expected");
+    assert!(
+        (n / expected - 1.0).abs() < 0.04,
+        "{n} sites for {expected:.0} expected"
+    );
     // Every site lies on the surface.
     for k in 0..w.sites.len() {
         let (phi, _) = w.solids.local_distance(0, w.sites.local_x[k]);
@@ -391,13 +545,23 @@ fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
     let tank = DVec3::new(0.12, 0.05, 0.08);
     let mut p = world(Some((DVec3::new(0.12, 0.05, 0.07), 0.3)), tank, b, 2);
     p.liquid.gas_diffusivity = 2e-5;
-    let key = |t: f64, x: f64| Keyframe { time: t, position: DVec3::new(x, 0.025, 0.03), rotation: froth_core::DQuat::IDENTITY };
+    let key = |t: f64, x: f64| Keyframe {
+        time: t,
+        position: DVec3::new(x, 0.025, 0.03),
+        rotation: froth_core::DQuat::IDENTITY,
+    };
     p.solids.push(SolidParams {
         name: "block".into(),
-        shape: Shape::Box { min: DVec3::splat(-0.01), max: DVec3::splat(0.01) },
+        shape: Shape::Box {
+            min: DVec3::splat(-0.01),
+            max: DVec3::splat(0.01),
+        },
         position: DVec3::ZERO,
         rotation: froth_core::DQuat::IDENTITY,
-        motion: Some(Motion { keyframes: vec![key(0.0, 0.03), key(0.4, 0.09)], repeat: Repeat::Hold }),
+        motion: Some(Motion {
+            keyframes: vec![key(0.0, 0.03), key(0.4, 0.09)],
+            repeat: Repeat::Hold,
+        }),
         no_slip: false,
     });
     let mut w = World::new(p).unwrap();
@@ -407,9 +571,14 @@ fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
         let (pos, rot) = w.solids.bodies[1].pose;
         for i in 0..w.bubbles.len() {
             if w.bubbles.age[i] == 0.0 {
-                let (phi, _) = w.solids.local_distance(1, rot.inverse() * (w.bubbles.x[i] - pos));
+                let (phi, _) = w
+                    .solids
+                    .local_distance(1, rot.inverse() * (w.bubbles.x[i] - pos));
                 let r = froth_core::bubbles::radius_of(w.bubbles.gas[i]);
-                assert!((phi - 1.001 * r).abs() < 0.05 * r, "new bubble {phi} m from the block, radius {r}");
+                assert!(
+                    (phi - 1.001 * r).abs() < 0.05 * r,
+                    "new bubble {phi} m from the block, radius {r}"
+                );
                 checked += 1;
             }
         }

@@ -36,7 +36,12 @@ pub fn dfsph() -> PressureSolver {
 pub fn tank(min: DVec3, max: DVec3) -> SolidParams {
     SolidParams {
         name: "tank".into(),
-        shape: Shape::Container { min, max, wall: 0.05, open_top: true },
+        shape: Shape::Container {
+            min,
+            max,
+            wall: 0.05,
+            open_top: true,
+        },
         position: DVec3::ZERO,
         rotation: DQuat::IDENTITY,
         motion: None,
@@ -48,11 +53,20 @@ pub fn tank(min: DVec3, max: DVec3) -> SolidParams {
 pub fn column(r: f64, size: DVec3, pressure: PressureSolver, threads: usize) -> WorldParams {
     WorldParams {
         liquid: liquid(r, pressure),
-        time_step: TimeStepParams { cfl: 0.5, max_dt: 0.001, min_dt: 1e-6 },
+        time_step: TimeStepParams {
+            cfl: 0.5,
+            max_dt: 0.001,
+            min_dt: 1e-6,
+        },
         gravity: DVec3::new(0.0, 0.0, -9.81),
         domain_min: DVec3::splat(-0.1),
         domain_max: size + DVec3::new(0.1, 0.1, 0.3),
-        fluid_blocks: vec![FluidBlock { min: DVec3::ZERO, max: size, velocity: DVec3::ZERO, gas: 0.0 }],
+        fluid_blocks: vec![FluidBlock {
+            min: DVec3::ZERO,
+            max: size,
+            velocity: DVec3::ZERO,
+            gas: 0.0,
+        }],
         solids: vec![tank(DVec3::ZERO, DVec3::new(size.x, size.y, size.z + 0.1))],
         pours: vec![],
         sort_interval: 1,

@@ -27,7 +27,8 @@ fn run(pressure: froth_core::params::PressureSolver, t_end: f64) -> (World, f64)
 fn check_pressure(w: &mut World, tol_rel: f64) {
     let rho0 = w.params.liquid.rest_density;
     let g = 9.81;
-    let top = w.liquid.x.iter().map(|x| x.z).fold(f64::MIN, f64::max) + w.params.liquid.particle_radius;
+    let top =
+        w.liquid.x.iter().map(|x| x.z).fold(f64::MIN, f64::max) + w.params.liquid.particle_radius;
     let p = w.pressures();
     // Compare in the lower two thirds, away from the walls' first layer.
     let (mut err2, mut ref2, mut count) = (0.0, 0.0, 0);
@@ -49,13 +50,27 @@ fn check_pressure(w: &mut World, tol_rel: f64) {
 fn dfsph_column_is_hydrostatic_and_still() {
     // A stricter tolerance than the default: the noise a column keeps scales with it.
     let mut solver = common::dfsph();
-    if let froth_core::params::PressureSolver::Dfsph { max_density_error, .. } = &mut solver {
+    if let froth_core::params::PressureSolver::Dfsph {
+        max_density_error, ..
+    } = &mut solver
+    {
         *max_density_error = 1e-4;
     }
     let (mut w, vmax) = run(solver, 1.5);
     let c = w.counters.clone();
-    println!("steps {} density err {:.2e} (worst {:.2e}) iters {} div iters {} vmax(late) {vmax:.4}", c.steps, c.density_error, c.worst_density_error, c.density_iterations, c.divergence_iterations);
-    assert!(c.worst_density_error <= 1e-4 * 1.0001, "tolerance not met: {}", c.worst_density_error);
+    println!(
+        "steps {} density err {:.2e} (worst {:.2e}) iters {} div iters {} vmax(late) {vmax:.4}",
+        c.steps,
+        c.density_error,
+        c.worst_density_error,
+        c.density_iterations,
+        c.divergence_iterations
+    );
+    assert!(
+        c.worst_density_error <= 1e-4 * 1.0001,
+        "tolerance not met: {}",
+        c.worst_density_error
+    );
     let rho = w.densities();
     let mean = rho.iter().sum::<f64>() / rho.len() as f64;
     println!("mean density {mean:.3}");
@@ -69,9 +84,15 @@ fn dfsph_column_is_hydrostatic_and_still() {
 
 #[test]
 fn wcsph_column_is_hydrostatic() {
-    let pressure = froth_core::params::PressureSolver::Wcsph { speed_of_sound: 30.0, exponent: 7.0 };
+    let pressure = froth_core::params::PressureSolver::Wcsph {
+        speed_of_sound: 30.0,
+        exponent: 7.0,
+    };
     let (mut w, vmax) = run(pressure, 1.0);
-    println!("wcsph steps {} mean compression {:.2e} vmax(late) {vmax:.4}", w.counters.steps, w.counters.density_error);
+    println!(
+        "wcsph steps {} mean compression {:.2e} vmax(late) {vmax:.4}",
+        w.counters.steps, w.counters.density_error
+    );
     // Weak compressibility: rho/rho0 - 1 ~ g H / c^2 = 0.3 % at the bottom.
     assert!(w.counters.density_error < 0.01);
     assert!(vmax < 0.02, "still water moved at a mean {vmax} m/s");
@@ -83,7 +104,12 @@ fn wcsph_column_is_hydrostatic() {
 #[test]
 fn dfsph_pressure_converges_to_rho_g_h() {
     let mut solver = common::dfsph();
-    if let froth_core::params::PressureSolver::Dfsph { max_density_error, max_iterations, .. } = &mut solver {
+    if let froth_core::params::PressureSolver::Dfsph {
+        max_density_error,
+        max_iterations,
+        ..
+    } = &mut solver
+    {
         *max_density_error = 1e-6;
         *max_iterations = 2000;
     }

@@ -88,7 +88,9 @@ pub fn ply_bytes(positions: &[[f64; 3]], columns: &[Column]) -> Vec<u8> {
                         out.extend_from_slice(&(v[i][a] as f32).to_le_bytes());
                     }
                 }
-                Column::U64(_, v) => out.extend_from_slice(&(v[i].min(u32::MAX as u64) as u32).to_le_bytes()),
+                Column::U64(_, v) => {
+                    out.extend_from_slice(&(v[i].min(u32::MAX as u64) as u32).to_le_bytes())
+                }
             }
         }
     }
@@ -98,23 +100,44 @@ pub fn ply_bytes(positions: &[[f64; 3]], columns: &[Column]) -> Vec<u8> {
 /// VTK XML unstructured grid (vertex cells) with the columns as point data.
 pub fn vtu_bytes(positions: &[[f64; 3]], columns: &[Column]) -> Result<Vec<u8>, String> {
     let n = positions.len();
-    let pts: Vec<f32> = positions.iter().flat_map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect();
+    let pts: Vec<f32> = positions
+        .iter()
+        .flat_map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+        .collect();
     let mut attrs = Vec::new();
     for c in columns {
         let (name, elem, data) = match c {
             Column::F64(name, v) => (
                 name,
-                ElementType::Scalars { num_comp: 1, lookup_table: None },
+                ElementType::Scalars {
+                    num_comp: 1,
+                    lookup_table: None,
+                },
                 IOBuffer::F32(v.iter().map(|&x| x as f32).collect()),
             ),
             Column::Vec3(name, v) => (
                 name,
                 ElementType::Vectors,
-                IOBuffer::F32(v.iter().flat_map(|p| [p[0] as f32, p[1] as f32, p[2] as f32]).collect()),
+                IOBuffer::F32(
+                    v.iter()
+                        .flat_map(|p| [p[0] as f32, p[1] as f32, p[2] as f32])
+                        .collect(),
+                ),
             ),
-            Column::U64(name, v) => (name, ElementType::Scalars { num_comp: 1, lookup_table: None }, IOBuffer::U64(v.to_vec())),
+            Column::U64(name, v) => (
+                name,
+                ElementType::Scalars {
+                    num_comp: 1,
+                    lookup_table: None,
+                },
+                IOBuffer::U64(v.to_vec()),
+            ),
         };
-        attrs.push(Attribute::DataArray(DataArray { name: name.to_string(), elem, data }));
+        attrs.push(Attribute::DataArray(DataArray {
+            name: name.to_string(),
+            elem,
+            data,
+        }));
     }
     let vtk = Vtk {
         version: Version::new((1, 0)),
@@ -124,14 +147,21 @@ pub fn vtu_bytes(positions: &[[f64; 3]], columns: &[Column]) -> Result<Vec<u8>, 
         data: DataSet::inline(UnstructuredGridPiece {
             points: IOBuffer::F32(pts),
             cells: Cells {
-                cell_verts: VertexNumbers::XML { connectivity: (0..n as u64).collect(), offsets: (1..=n as u64).collect() },
+                cell_verts: VertexNumbers::XML {
+                    connectivity: (0..n as u64).collect(),
+                    offsets: (1..=n as u64).collect(),
+                },
                 types: vec![CellType::Vertex; n],
             },
-            data: Attributes { point: attrs, cell: Vec::new() },
+            data: Attributes {
+                point: attrs,
+                cell: Vec::new(),
+            },
         }),
     };
     let mut out: Vec<u8> = Vec::new();
-    vtk.write_xml(&mut out).map_err(|e| format!("cannot encode VTU: {e}"))?;
+    vtk.write_xml(&mut out)
+        .map_err(|e| format!("cannot encode VTU: {e}"))?;
     Ok(out)
 }
 
@@ -156,7 +186,10 @@ mod tests {
         let pos = [[0.0, 1.0, 2.0], [3.0, 4.0, 5.0]];
         let rho = [1000.0, 1001.0];
         let ids = [7u64, 9];
-        let b = ply_bytes(&pos, &[Column::F64("density", &rho), Column::U64("id", &ids)]);
+        let b = ply_bytes(
+            &pos,
+            &[Column::F64("density", &rho), Column::U64("id", &ids)],
+        );
         let text = String::from_utf8_lossy(&b);
         let end = text.find("end_header\n").unwrap() + "end_header\n".len();
         assert_eq!(b.len() - end, 2 * (12 + 4 + 4));

@@ -72,11 +72,15 @@ impl Grid {
     /// Makes a grid covering `[lo, hi]` with cells of `cell_size` (the search radius).
     pub fn new(lo: DVec3, hi: DVec3, cell_size: f64) -> Result<Self, GridError> {
         if !(cell_size.is_finite() && cell_size > 0.0) {
-            return Err(GridError(format!("grid cell size must be positive, got {cell_size}")));
+            return Err(GridError(format!(
+                "grid cell size must be positive, got {cell_size}"
+            )));
         }
         let ext = hi - lo;
         if !(ext.x >= 0.0 && ext.y >= 0.0 && ext.z >= 0.0) || !ext.is_finite() {
-            return Err(GridError(format!("grid box is empty or not finite: {lo} .. {hi}")));
+            return Err(GridError(format!(
+                "grid box is empty or not finite: {lo} .. {hi}"
+            )));
         }
         let dims = [
             ((ext.x / cell_size).floor() as usize + 1).max(1),
@@ -142,7 +146,11 @@ impl Grid {
                 (v as usize).min(n - 1)
             }
         };
-        [c(r.x, self.dims[0]), c(r.y, self.dims[1]), c(r.z, self.dims[2])]
+        [
+            c(r.x, self.dims[0]),
+            c(r.y, self.dims[1]),
+            c(r.z, self.dims[2]),
+        ]
     }
 
     #[inline]
@@ -153,7 +161,10 @@ impl Grid {
     /// Sorts the particles into the cells (counting sort by cell rank). O(N + cells).
     pub fn build(&mut self, positions: &[DVec3]) {
         let n = positions.len();
-        let ranks: Vec<u32> = positions.par_iter().map(|&x| self.rank(self.cell_coords(x))).collect();
+        let ranks: Vec<u32> = positions
+            .par_iter()
+            .map(|&x| self.rank(self.cell_coords(x)))
+            .collect();
         self.particle_rank = ranks;
         self.cell_start.iter_mut().for_each(|c| *c = 0);
         for &r in &self.particle_rank {
@@ -269,7 +280,10 @@ impl NeighborList {
         radius: f64,
         same_set: bool,
     ) {
-        assert!(radius <= grid.cell_size() * (1.0 + 1e-12), "search radius exceeds the cell size");
+        assert!(
+            radius <= grid.cell_size() * (1.0 + 1e-12),
+            "search radius exceeds the cell size"
+        );
         let n = queries.len();
         // Pass 1: count, in parallel.
         let counts: Vec<u32> = queries
@@ -342,7 +356,9 @@ mod tests {
     fn lcg_points(n: usize, seed: u64, lo: DVec3, hi: DVec3) -> Vec<DVec3> {
         let mut s = seed;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         (0..n)
@@ -381,7 +397,10 @@ mod tests {
             assert_eq!(got, oracle[i], "particle {i}");
             total += got.len();
         }
-        assert!(total > 3000 * 5, "test should exercise many pairs, got {total}");
+        assert!(
+            total > 3000 * 5,
+            "test should exercise many pairs, got {total}"
+        );
     }
 
     #[test]
@@ -419,7 +438,10 @@ mod tests {
         let sorted: Vec<DVec3> = perm.iter().map(|&p| pts[p as usize]).collect();
         grid.assume_sorted();
         // Ranks must be non-decreasing along the new order.
-        let ranks: Vec<u32> = sorted.iter().map(|&x| grid.rank(grid.cell_coords(x))).collect();
+        let ranks: Vec<u32> = sorted
+            .iter()
+            .map(|&x| grid.rank(grid.cell_coords(x)))
+            .collect();
         assert!(ranks.windows(2).all(|w| w[0] <= w[1]));
         let mut nl = NeighborList::default();
         nl.build(&sorted, &grid, &sorted, 0.1, true);
@@ -435,7 +457,10 @@ mod tests {
     fn lists_do_not_depend_on_thread_count() {
         let pts = lcg_points(5000, 9, DVec3::ZERO, DVec3::ONE);
         let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             pool.install(|| {
                 let mut grid = Grid::new(DVec3::ZERO, DVec3::ONE, 0.06).unwrap();
                 grid.build(&pts);

@@ -9,8 +9,18 @@ use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
-create_exception!(_froth, SceneError, PyValueError, "A scene file has problems; the message lists each one.");
-create_exception!(_froth, SimulationError, PyRuntimeError, "The simulation cannot go on (it diverged or was set up wrongly).");
+create_exception!(
+    _froth,
+    SceneError,
+    PyValueError,
+    "A scene file has problems; the message lists each one."
+);
+create_exception!(
+    _froth,
+    SimulationError,
+    PyRuntimeError,
+    "The simulation cannot go on (it diverged or was set up wrongly)."
+);
 
 /// A checked scene.
 #[pyclass(module = "froth._froth")]
@@ -86,7 +96,9 @@ fn v3(v: &[glam::DVec3]) -> Vec<[f64; 3]> {
 fn array3<'py>(py: Python<'py>, v: &[glam::DVec3]) -> Bound<'py, PyArray2<f64>> {
     let flat: Vec<f64> = v.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
     let n = v.len();
-    numpy::ndarray::Array2::from_shape_vec((n, 3), flat).expect("n x 3").into_pyarray(py)
+    numpy::ndarray::Array2::from_shape_vec((n, 3), flat)
+        .expect("n x 3")
+        .into_pyarray(py)
 }
 
 #[pymethods]
@@ -95,15 +107,19 @@ impl World {
     #[new]
     #[pyo3(signature = (scene, threads = 0, seed = None))]
     fn new(py: Python<'_>, scene: &Scene, threads: usize, seed: Option<u64>) -> PyResult<Self> {
-        let params = froth_scene::build(&scene.inner, threads, seed).map_err(|e| SceneError::new_err(e.to_string()))?;
-        let inner = py.detach(|| CoreWorld::new(params)).map_err(|e| SimulationError::new_err(e.to_string()))?;
+        let params = froth_scene::build(&scene.inner, threads, seed)
+            .map_err(|e| SceneError::new_err(e.to_string()))?;
+        let inner = py
+            .detach(|| CoreWorld::new(params))
+            .map_err(|e| SimulationError::new_err(e.to_string()))?;
         Ok(World { inner })
     }
 
     /// Advances one time step of at most `max_dt` seconds; returns the step taken.
     fn step(&mut self, py: Python<'_>, max_dt: f64) -> PyResult<f64> {
         let w = &mut self.inner;
-        py.detach(|| w.step(max_dt)).map_err(|e| SimulationError::new_err(e.to_string()))
+        py.detach(|| w.step(max_dt))
+            .map_err(|e| SimulationError::new_err(e.to_string()))
     }
 
     #[getter]
@@ -223,7 +239,13 @@ impl World {
     }
     /// Bubble radii [m].
     fn bubble_radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.bubbles.gas.iter().map(|&g| froth_core::bubbles::radius_of(g)).collect::<Vec<_>>().into_pyarray(py)
+        self.inner
+            .bubbles
+            .gas
+            .iter()
+            .map(|&g| froth_core::bubbles::radius_of(g))
+            .collect::<Vec<_>>()
+            .into_pyarray(py)
     }
     /// Bubble gas volumes [m^3 at 1 atm].
     fn bubble_gas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -242,11 +264,24 @@ impl World {
     }
     /// Adds a bubble of radius `radius` [m] at `position` (for tests and scripted scenes).
     #[pyo3(signature = (position, radius, velocity = [0.0, 0.0, 0.0], dry = false))]
-    fn add_bubble(&mut self, position: [f64; 3], radius: f64, velocity: [f64; 3], dry: bool) -> PyResult<u64> {
+    fn add_bubble(
+        &mut self,
+        position: [f64; 3],
+        radius: f64,
+        velocity: [f64; 3],
+        dry: bool,
+    ) -> PyResult<u64> {
         if !(radius > 0.0 && radius.is_finite()) {
-            return Err(PyValueError::new_err(format!("radius must be a positive number of metres, got {radius}")));
+            return Err(PyValueError::new_err(format!(
+                "radius must be a positive number of metres, got {radius}"
+            )));
         }
-        Ok(self.inner.add_bubble(glam::DVec3::from_array(position), glam::DVec3::from_array(velocity), radius, dry))
+        Ok(self.inner.add_bubble(
+            glam::DVec3::from_array(position),
+            glam::DVec3::from_array(velocity),
+            radius,
+            dry,
+        ))
     }
     #[getter]
     fn n_sites(&self) -> usize {
@@ -278,9 +313,16 @@ impl World {
     /// escaped.
     fn bubble_counts(&self) -> std::collections::BTreeMap<&'static str, u64> {
         let c = &self.inner.counters;
-        [("nucleated", c.nucleated), ("sourced", c.sourced), ("burst", c.burst), ("coalesced", c.coalesced), ("split", c.split), ("escaped", c.bubbles_escaped)]
-            .into_iter()
-            .collect()
+        [
+            ("nucleated", c.nucleated),
+            ("sourced", c.sourced),
+            ("burst", c.burst),
+            ("coalesced", c.coalesced),
+            ("split", c.split),
+            ("escaped", c.bubbles_escaped),
+        ]
+        .into_iter()
+        .collect()
     }
     /// Bubble sub-steps of the last step.
     #[getter]
@@ -318,12 +360,21 @@ impl World {
 
     /// Signed distance [m] from the nearest solid surface at each given point (n, 3).
     fn solid_distance(&self, points: Vec<[f64; 3]>) -> Vec<f64> {
-        points.iter().map(|p| self.inner.solids.distance(glam::DVec3::from_array(*p))).collect()
+        points
+            .iter()
+            .map(|p| self.inner.solids.distance(glam::DVec3::from_array(*p)))
+            .collect()
     }
 
     /// Writes liquid frame `index` into `directory` in the given formats ("ply", "vtk"), each
     /// file atomically; returns the paths written.
-    fn write_frame(&mut self, py: Python<'_>, directory: &str, index: usize, formats: Vec<String>) -> PyResult<Vec<String>> {
+    fn write_frame(
+        &mut self,
+        py: Python<'_>,
+        directory: &str,
+        index: usize,
+        formats: Vec<String>,
+    ) -> PyResult<Vec<String>> {
         let rho = self.inner.densities();
         let p = self.inner.pressures();
         let w = &self.inner;
@@ -342,7 +393,11 @@ impl World {
             let b = &w.bubbles;
             let bx = v3(&b.x);
             let bv = v3(&b.v);
-            let br: Vec<f64> = b.gas.iter().map(|&g| froth_core::bubbles::radius_of(g)).collect();
+            let br: Vec<f64> = b
+                .gas
+                .iter()
+                .map(|&g| froth_core::bubbles::radius_of(g))
+                .collect();
             let bd: Vec<u64> = b.dry.iter().map(|&d| d as u64).collect();
             let bcols = [
                 Column::U64("id", &b.id),
@@ -356,21 +411,41 @@ impl World {
             for f in &formats {
                 if with_bubbles {
                     let (name, bytes) = match f.as_str() {
-                        "ply" => (format!("bubbles_{index:05}.ply"), froth_io::ply_bytes(&bx, &bcols)),
-                        "vtk" => (format!("bubbles_{index:05}.vtu"), froth_io::vtu_bytes(&bx, &bcols)?),
-                        other => return Err(format!("unknown frame format '{other}'; allowed: ply, vtk")),
+                        "ply" => (
+                            format!("bubbles_{index:05}.ply"),
+                            froth_io::ply_bytes(&bx, &bcols),
+                        ),
+                        "vtk" => (
+                            format!("bubbles_{index:05}.vtu"),
+                            froth_io::vtu_bytes(&bx, &bcols)?,
+                        ),
+                        other => {
+                            return Err(format!(
+                                "unknown frame format '{other}'; allowed: ply, vtk"
+                            ))
+                        }
                     };
                     let path = dir.join(name);
-                    froth_io::write_atomic(&path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                    froth_io::write_atomic(&path, &bytes)
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
                     written.push(path.display().to_string());
                 }
                 let (name, bytes) = match f.as_str() {
-                    "ply" => (format!("liquid_{index:05}.ply"), froth_io::ply_bytes(&x, &cols)),
-                    "vtk" => (format!("liquid_{index:05}.vtu"), froth_io::vtu_bytes(&x, &cols)?),
-                    other => return Err(format!("unknown frame format '{other}'; allowed: ply, vtk")),
+                    "ply" => (
+                        format!("liquid_{index:05}.ply"),
+                        froth_io::ply_bytes(&x, &cols),
+                    ),
+                    "vtk" => (
+                        format!("liquid_{index:05}.vtu"),
+                        froth_io::vtu_bytes(&x, &cols)?,
+                    ),
+                    other => {
+                        return Err(format!("unknown frame format '{other}'; allowed: ply, vtk"))
+                    }
                 };
                 let path = dir.join(name);
-                froth_io::write_atomic(&path, &bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                froth_io::write_atomic(&path, &bytes)
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
                 written.push(path.display().to_string());
             }
             Ok(written)
@@ -382,13 +457,15 @@ impl World {
 /// Writes a ParaView .pvd collection of (time, file) entries atomically.
 #[pyfunction]
 fn write_pvd(path: &str, entries: Vec<(f64, String)>) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries)).map_err(|e| PyOSError::new_err(format!("cannot write {path}: {e}")))
+    froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries))
+        .map_err(|e| PyOSError::new_err(format!("cannot write {path}: {e}")))
 }
 
 /// Writes bytes to a file atomically (temporary file, then rename).
 #[pyfunction]
 fn write_atomic(path: &str, data: &[u8]) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), data).map_err(|e| PyOSError::new_err(format!("cannot write {path}: {e}")))
+    froth_io::write_atomic(&PathBuf::from(path), data)
+        .map_err(|e| PyOSError::new_err(format!("cannot write {path}: {e}")))
 }
 
 #[pymodule]

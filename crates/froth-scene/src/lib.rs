@@ -36,7 +36,13 @@ pub struct SceneError {
 impl std::fmt::Display for SceneError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let n = self.problems.len();
-        writeln!(f, "{}: {} problem{} found", self.file, n, if n == 1 { "" } else { "s" })?;
+        writeln!(
+            f,
+            "{}: {} problem{} found",
+            self.file,
+            n,
+            if n == 1 { "" } else { "s" }
+        )?;
         for p in &self.problems {
             let at = p.line.map(|l| format!(" (line {l})")).unwrap_or_default();
             if p.field.is_empty() {
@@ -65,28 +71,57 @@ impl LoadedScene {
         toml::to_string_pretty(&s).unwrap_or_else(|e| format!("# could not write the scene: {e}\n"))
     }
     pub fn dir(&self) -> PathBuf {
-        self.path.parent().map(Path::to_path_buf).unwrap_or_default()
+        self.path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default()
     }
 }
 
 fn err(file: &str, field: &str, message: String) -> SceneError {
-    SceneError { file: file.into(), problems: vec![Problem { field: field.into(), message, line: None }] }
+    SceneError {
+        file: file.into(),
+        problems: vec![Problem {
+            field: field.into(),
+            message,
+            line: None,
+        }],
+    }
 }
 
 /// Reads and checks a scene file. `overrides` are `(dotted.key, value)` pairs whose values are
 /// TOML literals (a bare word is taken as a string).
-pub fn load(path: &Path, overrides: &[(String, String)], preview: bool) -> Result<LoadedScene, SceneError> {
+pub fn load(
+    path: &Path,
+    overrides: &[(String, String)],
+    preview: bool,
+) -> Result<LoadedScene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| err(&file, "", format!("cannot read the scene file: {e}")))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| err(&file, "", format!("cannot read the scene file: {e}")))?;
     load_str(&text, path, overrides, preview)
 }
 
 /// As `load`, from text (`path` names the file in messages and anchors relative paths).
-pub fn load_str(text: &str, path: &Path, overrides: &[(String, String)], preview: bool) -> Result<LoadedScene, SceneError> {
+pub fn load_str(
+    text: &str,
+    path: &Path,
+    overrides: &[(String, String)],
+    preview: bool,
+) -> Result<LoadedScene, SceneError> {
     let file = path.display().to_string();
     let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        let line = e.span().map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-        SceneError { file: file.clone(), problems: vec![Problem { field: String::new(), message: format!("not valid TOML: {}", e.message()), line }] }
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+        SceneError {
+            file: file.clone(),
+            problems: vec![Problem {
+                field: String::new(),
+                message: format!("not valid TOML: {}", e.message()),
+                line,
+            }],
+        }
     })?;
     let mut problems = Vec::new();
     if let Some(v) = table.get("preset").cloned() {
@@ -94,7 +129,10 @@ pub fn load_str(text: &str, path: &Path, overrides: &[(String, String)], preview
             Some(preset) => merge_under(&mut table, &preset),
             None => problems.push(Problem {
                 field: "preset".into(),
-                message: format!("{v} is not a shipped parameter set; allowed: {}", presets::NAMES.join(", ")),
+                message: format!(
+                    "{v} is not a shipped parameter set; allowed: {}",
+                    presets::NAMES.join(", ")
+                ),
                 line: validate::locate(text, "preset"),
             }),
         }
@@ -103,7 +141,11 @@ pub fn load_str(text: &str, path: &Path, overrides: &[(String, String)], preview
         if let Some(toml::Value::Table(p)) = table.get("preview").cloned() {
             for (k, v) in p {
                 if let Err(m) = set_path(&mut table, &k, v) {
-                    problems.push(Problem { field: format!("preview.{k}"), message: m, line: None });
+                    problems.push(Problem {
+                        field: format!("preview.{k}"),
+                        message: m,
+                        line: None,
+                    });
                 }
             }
         }
@@ -111,31 +153,42 @@ pub fn load_str(text: &str, path: &Path, overrides: &[(String, String)], preview
     for (k, v) in overrides {
         let value = parse_value(v);
         if let Err(m) = set_path(&mut table, k, value) {
-            problems.push(Problem { field: k.clone(), message: format!("--set {k}={v}: {m}"), line: None });
+            problems.push(Problem {
+                field: k.clone(),
+                message: format!("--set {k}={v}: {m}"),
+                line: None,
+            });
         }
     }
     let (type_problems, repaired) = validate::deserialize_sections(&table, text);
     problems.extend(type_problems);
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     // Range checks run on the scene with the ill-typed fields removed, so one run reports both.
-    let scene: Scene = match Scene::deserialize_table(if problems.is_empty() { table } else { repaired }) {
-        Ok(s) => s,
-        Err(p) => {
-            problems.push(p);
-            return Err(SceneError { file, problems });
-        }
-    };
+    let scene: Scene =
+        match Scene::deserialize_table(if problems.is_empty() { table } else { repaired }) {
+            Ok(s) => s,
+            Err(p) => {
+                problems.push(p);
+                return Err(SceneError { file, problems });
+            }
+        };
     problems.extend(validate::check(&scene, &dir, text));
     if !problems.is_empty() {
         return Err(SceneError { file, problems });
     }
-    Ok(LoadedScene { scene, path: path.to_path_buf() })
+    Ok(LoadedScene {
+        scene,
+        path: path.to_path_buf(),
+    })
 }
 
 impl Scene {
     fn deserialize_table(table: toml::Table) -> Result<Scene, Problem> {
-        serde_path_to_error::deserialize(toml::Value::Table(table))
-            .map_err(|e| Problem { field: e.path().to_string(), message: e.inner().to_string(), line: None })
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| Problem {
+            field: e.path().to_string(),
+            message: e.inner().to_string(),
+            line: None,
+        })
     }
 }
 
@@ -176,7 +229,12 @@ pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Resu
     r
 }
 
-fn set_in(cur: &mut toml::Value, parts: &[&str], k: usize, value: toml::Value) -> Result<(), String> {
+fn set_in(
+    cur: &mut toml::Value,
+    parts: &[&str],
+    k: usize,
+    value: toml::Value,
+) -> Result<(), String> {
     let part = parts[k];
     let last = k + 1 == parts.len();
     let here = || parts[..k].join(".");
@@ -186,13 +244,19 @@ fn set_in(cur: &mut toml::Value, parts: &[&str], k: usize, value: toml::Value) -
                 t.insert(part.to_string(), value);
                 return Ok(());
             }
-            let next = t.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let next = t
+                .entry(part.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
             set_in(next, parts, k + 1, value)
         }
         toml::Value::Array(a) => {
-            let i: usize = part.parse().map_err(|_| format!("'{part}' is not an index into the list '{}'", here()))?;
+            let i: usize = part
+                .parse()
+                .map_err(|_| format!("'{part}' is not an index into the list '{}'", here()))?;
             let len = a.len();
-            let slot = a.get_mut(i).ok_or_else(|| format!("index {i} is past the end of '{}' ({len} entries)", here()))?;
+            let slot = a.get_mut(i).ok_or_else(|| {
+                format!("index {i} is past the end of '{}' ({len} entries)", here())
+            })?;
             if last {
                 *slot = value;
                 return Ok(());
@@ -204,7 +268,11 @@ fn set_in(cur: &mut toml::Value, parts: &[&str], k: usize, value: toml::Value) -
 }
 
 /// Engine parameters for a checked scene. `threads` = 0 uses all cores.
-pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<WorldParams, SceneError> {
+pub fn build(
+    loaded: &LoadedScene,
+    threads: usize,
+    seed: Option<u64>,
+) -> Result<WorldParams, SceneError> {
     let s = &loaded.scene;
     let file = loaded.path.display().to_string();
     let v3 = |a: [f64; 3]| DVec3::new(a[0], a[1], a[2]);
@@ -218,16 +286,26 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
             divergence_solve: l.pressure.divergence_solve,
             warm_start: l.pressure.warm_start,
         },
-        schema::SolverName::Wcsph => PressureSolver::Wcsph { speed_of_sound: l.pressure.speed_of_sound.si(), exponent: l.pressure.exponent },
+        schema::SolverName::Wcsph => PressureSolver::Wcsph {
+            speed_of_sound: l.pressure.speed_of_sound.si(),
+            exponent: l.pressure.exponent,
+        },
     };
     let viscosity = match l.viscosity.model {
         schema::ViscosityModel::None => Viscosity::None,
-        schema::ViscosityModel::Laminar => Viscosity::Laminar { kinematic: l.viscosity.kinematic.si() },
-        schema::ViscosityModel::Artificial => Viscosity::Artificial { alpha: l.viscosity.alpha, speed_of_sound: l.viscosity.speed_of_sound.si() },
+        schema::ViscosityModel::Laminar => Viscosity::Laminar {
+            kinematic: l.viscosity.kinematic.si(),
+        },
+        schema::ViscosityModel::Artificial => Viscosity::Artificial {
+            alpha: l.viscosity.alpha,
+            speed_of_sound: l.viscosity.speed_of_sound.si(),
+        },
     };
     let surface_tension = match l.surface_tension.model {
         schema::SurfaceTensionModel::None => SurfaceTension::None,
-        schema::SurfaceTensionModel::Akinci2013 => SurfaceTension::Akinci2013 { coefficient: l.surface_tension.coefficient },
+        schema::SurfaceTensionModel::Akinci2013 => SurfaceTension::Akinci2013 {
+            coefficient: l.surface_tension.coefficient,
+        },
     };
     let liquid = LiquidParams {
         particle_radius: l.particle_radius.si(),
@@ -259,25 +337,45 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
                 wall: so.wall.map(|w| w.si()).unwrap_or(support),
                 open_top: so.open_top,
             },
-            schema::ShapeName::Box => Shape::Box { min: v3(so.min.unwrap_or_default()), max: v3(so.max.unwrap_or_default()) },
+            schema::ShapeName::Box => Shape::Box {
+                min: v3(so.min.unwrap_or_default()),
+                max: v3(so.max.unwrap_or_default()),
+            },
             schema::ShapeName::Glass => {
                 let pts = match so.profile.as_ref() {
                     Some(schema::Profile::Named(n)) => profiles::named(n).unwrap_or_default(),
                     Some(schema::Profile::Points(p)) => p.clone(),
                     None => Vec::new(),
                 };
-                Shape::Revolved { profile: pts.iter().map(|p| [p[0] * so.scale, p[1] * so.scale]).collect() }
+                Shape::Revolved {
+                    profile: pts
+                        .iter()
+                        .map(|p| [p[0] * so.scale, p[1] * so.scale])
+                        .collect(),
+                }
             }
             schema::ShapeName::Mesh => {
                 let rel = so.file.clone().unwrap_or_default();
                 let path = loaded.dir().join(&rel);
-                let (vertices, triangles) = profiles::load_mesh(&path).map_err(|m| err(&file, &format!("{field}.file"), m))?;
-                Shape::Mesh { vertices: vertices.into_iter().map(|v| v * so.scale).collect(), triangles }
+                let (vertices, triangles) = profiles::load_mesh(&path)
+                    .map_err(|m| err(&file, &format!("{field}.file"), m))?;
+                Shape::Mesh {
+                    vertices: vertices.into_iter().map(|v| v * so.scale).collect(),
+                    triangles,
+                }
             }
         };
         let rot = euler_deg(so.rotation);
         let motion = so.motion.as_ref().map(|m| CoreMotion {
-            keyframes: m.keyframes.iter().map(|f| CoreKeyframe { time: f.time.si(), position: v3(f.position), rotation: euler_deg(f.rotation) }).collect(),
+            keyframes: m
+                .keyframes
+                .iter()
+                .map(|f| CoreKeyframe {
+                    time: f.time.si(),
+                    position: v3(f.position),
+                    rotation: euler_deg(f.rotation),
+                })
+                .collect(),
             repeat: match m.repeat {
                 schema::RepeatName::Hold => Repeat::Hold,
                 schema::RepeatName::Loop => Repeat::Loop,
@@ -286,7 +384,11 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
         });
         let (blo, bhi) = shape.local_bounds();
         let poses: Vec<(DVec3, DQuat)> = match &motion {
-            Some(m) => m.keyframes.iter().map(|f| (f.position, f.rotation)).collect(),
+            Some(m) => m
+                .keyframes
+                .iter()
+                .map(|f| (f.position, f.rotation))
+                .collect(),
             None => vec![(v3(so.position), rot)],
         };
         for (p, q) in poses {
@@ -302,7 +404,11 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
             }
         }
         solids.push(SolidParams {
-            name: if so.name.is_empty() { format!("solid{k}") } else { so.name.clone() },
+            name: if so.name.is_empty() {
+                format!("solid{k}")
+            } else {
+                so.name.clone()
+            },
             shape,
             position: v3(so.position),
             rotation: rot,
@@ -330,11 +436,24 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
     };
     Ok(WorldParams {
         liquid,
-        time_step: TimeStepParams { cfl: s.time_step.cfl, max_dt: s.time_step.max.si(), min_dt: s.time_step.min.si() },
+        time_step: TimeStepParams {
+            cfl: s.time_step.cfl,
+            max_dt: s.time_step.max.si(),
+            min_dt: s.time_step.min.si(),
+        },
         gravity: v3(s.simulation.gravity),
         domain_min,
         domain_max,
-        fluid_blocks: s.fluid.iter().map(|b| FluidBlock { min: v3(b.min), max: v3(b.max), velocity: v3(b.velocity), gas: b.gas }).collect(),
+        fluid_blocks: s
+            .fluid
+            .iter()
+            .map(|b| FluidBlock {
+                min: v3(b.min),
+                max: v3(b.max),
+                velocity: v3(b.velocity),
+                gas: b.gas,
+            })
+            .collect(),
         solids,
         pours: s
             .emitter
@@ -359,9 +478,10 @@ pub fn build(loaded: &LoadedScene, threads: usize, seed: Option<u64>) -> Result<
 fn bubble_params(b: &schema::Bubbles) -> BubbleParams {
     let v3 = |a: [f64; 3]| DVec3::new(a[0], a[1], a[2]);
     let drag = match b.drag.law {
-        schema::DragName::Cleary2008 => {
-            DragLaw::Cleary2008 { coefficient: b.drag.coefficient, switch_reynolds: b.drag.switch_reynolds.unwrap_or(24.0 / b.drag.coefficient) }
-        }
+        schema::DragName::Cleary2008 => DragLaw::Cleary2008 {
+            coefficient: b.drag.coefficient,
+            switch_reynolds: b.drag.switch_reynolds.unwrap_or(24.0 / b.drag.coefficient),
+        },
         schema::DragName::SchillerNaumann => DragLaw::SchillerNaumann,
         schema::DragName::TomiyamaContaminated => DragLaw::TomiyamaContaminated,
     };
@@ -412,5 +532,10 @@ fn bubble_params(b: &schema::Bubbles) -> BubbleParams {
 }
 
 fn euler_deg(r: [f64; 3]) -> DQuat {
-    DQuat::from_euler(glam::EulerRot::XYZ, r[0].to_radians(), r[1].to_radians(), r[2].to_radians())
+    DQuat::from_euler(
+        glam::EulerRot::XYZ,
+        r[0].to_radians(),
+        r[1].to_radians(),
+        r[2].to_radians(),
+    )
 }

@@ -61,7 +61,13 @@ pub struct Simulation {
 
 impl Default for Simulation {
     fn default() -> Self {
-        Simulation { end_time: Q::new(1.0), fps: Q::new(30.0), gravity: [0.0, 0.0, -9.81], seed: 0, sort_interval: 1 }
+        Simulation {
+            end_time: Q::new(1.0),
+            fps: Q::new(30.0),
+            gravity: [0.0, 0.0, -9.81],
+            seed: 0,
+            sort_interval: 1,
+        }
     }
 }
 
@@ -177,7 +183,12 @@ pub struct ViscositySpec {
 
 impl Default for ViscositySpec {
     fn default() -> Self {
-        ViscositySpec { model: ViscosityModel::Laminar, kinematic: Q::new(1e-6), alpha: 0.05, speed_of_sound: Q::new(20.0) }
+        ViscositySpec {
+            model: ViscosityModel::Laminar,
+            kinematic: Q::new(1e-6),
+            alpha: 0.05,
+            speed_of_sound: Q::new(20.0),
+        }
     }
 }
 
@@ -198,7 +209,10 @@ pub struct SurfaceTensionSpec {
 
 impl Default for SurfaceTensionSpec {
     fn default() -> Self {
-        SurfaceTensionSpec { model: SurfaceTensionModel::None, coefficient: 0.0 }
+        SurfaceTensionSpec {
+            model: SurfaceTensionModel::None,
+            coefficient: 0.0,
+        }
     }
 }
 
@@ -215,7 +229,11 @@ pub struct TimeStep {
 
 impl Default for TimeStep {
     fn default() -> Self {
-        TimeStep { cfl: 0.5, max: Q::new(1e-3), min: Q::new(1e-6) }
+        TimeStep {
+            cfl: 0.5,
+            max: Q::new(1e-3),
+            min: Q::new(1e-6),
+        }
     }
 }
 
@@ -379,7 +397,9 @@ pub struct Output {
 
 impl Default for Output {
     fn default() -> Self {
-        Output { formats: vec![FormatName::Ply, FormatName::Vtk] }
+        Output {
+            formats: vec![FormatName::Ply, FormatName::Vtk],
+        }
     }
 }
 
@@ -406,7 +426,11 @@ pub struct Drag {
 
 impl Default for Drag {
     fn default() -> Self {
-        Drag { law: DragName::Cleary2008, coefficient: 0.2, switch_reynolds: None }
+        Drag {
+            law: DragName::Cleary2008,
+            coefficient: 0.2,
+            switch_reynolds: None,
+        }
     }
 }
 
@@ -425,7 +449,12 @@ pub struct Nucleation {
 impl Default for Nucleation {
     fn default() -> Self {
         let c = froth_core::params::BubbleParams::default().nucleation;
-        Nucleation { site_density: Q::new(c.site_density), min_radius: Q::new(c.min_radius), max_radius: Q::new(c.max_radius), solids: c.solids }
+        Nucleation {
+            site_density: Q::new(c.site_density),
+            min_radius: Q::new(c.min_radius),
+            max_radius: Q::new(c.max_radius),
+            solids: c.solids,
+        }
     }
 }
 

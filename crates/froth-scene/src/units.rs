@@ -27,18 +27,98 @@ macro_rules! dimension {
     };
 }
 
-dimension!(LengthDim, "a length", [("m", 1.0), ("cm", 0.01), ("mm", 1e-3), ("um", 1e-6)]);
+dimension!(
+    LengthDim,
+    "a length",
+    [("m", 1.0), ("cm", 0.01), ("mm", 1e-3), ("um", 1e-6)]
+);
 dimension!(TimeDim, "a time", [("s", 1.0), ("ms", 1e-3), ("min", 60.0)]);
-dimension!(SpeedDim, "a speed", [("m/s", 1.0), ("cm/s", 0.01), ("mm/s", 1e-3), ("km/h", 1.0 / 3.6)]);
-dimension!(DensityDim, "a density", [("kg/m^3", 1.0), ("kg/m3", 1.0), ("g/cm^3", 1000.0), ("g/cm3", 1000.0), ("g/L", 1.0)]);
-dimension!(KinViscosityDim, "a kinematic viscosity", [("m^2/s", 1.0), ("m2/s", 1.0), ("mm^2/s", 1e-6), ("cSt", 1e-6), ("St", 1e-4)]);
-dimension!(DiffusivityDim, "a diffusivity", [("m^2/s", 1.0), ("m2/s", 1.0), ("cm^2/s", 1e-4), ("mm^2/s", 1e-6)]);
-dimension!(AngleDim, "an angle", [("rad", 1.0), ("deg", std::f64::consts::PI / 180.0)]);
-dimension!(FrequencyDim, "a frequency", [("1/s", 1.0), ("Hz", 1.0), ("1/min", 1.0 / 60.0)]);
-dimension!(DynViscosityDim, "a dynamic viscosity", [("Pa s", 1.0), ("Pa*s", 1.0), ("mPa s", 1e-3), ("mPa*s", 1e-3), ("cP", 1e-3), ("P", 0.1)]);
-dimension!(StiffnessDim, "a stiffness or surface tension", [("N/m", 1.0), ("mN/m", 1e-3)]);
-dimension!(ForceDim, "a force", [("N", 1.0), ("mN", 1e-3), ("uN", 1e-6)]);
-dimension!(AreaDensityDim, "a number per area", [("1/m^2", 1.0), ("1/m2", 1.0), ("1/cm^2", 1e4), ("1/cm2", 1e4), ("1/mm^2", 1e6), ("1/mm2", 1e6)]);
+dimension!(
+    SpeedDim,
+    "a speed",
+    [
+        ("m/s", 1.0),
+        ("cm/s", 0.01),
+        ("mm/s", 1e-3),
+        ("km/h", 1.0 / 3.6)
+    ]
+);
+dimension!(
+    DensityDim,
+    "a density",
+    [
+        ("kg/m^3", 1.0),
+        ("kg/m3", 1.0),
+        ("g/cm^3", 1000.0),
+        ("g/cm3", 1000.0),
+        ("g/L", 1.0)
+    ]
+);
+dimension!(
+    KinViscosityDim,
+    "a kinematic viscosity",
+    [
+        ("m^2/s", 1.0),
+        ("m2/s", 1.0),
+        ("mm^2/s", 1e-6),
+        ("cSt", 1e-6),
+        ("St", 1e-4)
+    ]
+);
+dimension!(
+    DiffusivityDim,
+    "a diffusivity",
+    [
+        ("m^2/s", 1.0),
+        ("m2/s", 1.0),
+        ("cm^2/s", 1e-4),
+        ("mm^2/s", 1e-6)
+    ]
+);
+dimension!(
+    AngleDim,
+    "an angle",
+    [("rad", 1.0), ("deg", std::f64::consts::PI / 180.0)]
+);
+dimension!(
+    FrequencyDim,
+    "a frequency",
+    [("1/s", 1.0), ("Hz", 1.0), ("1/min", 1.0 / 60.0)]
+);
+dimension!(
+    DynViscosityDim,
+    "a dynamic viscosity",
+    [
+        ("Pa s", 1.0),
+        ("Pa*s", 1.0),
+        ("mPa s", 1e-3),
+        ("mPa*s", 1e-3),
+        ("cP", 1e-3),
+        ("P", 0.1)
+    ]
+);
+dimension!(
+    StiffnessDim,
+    "a stiffness or surface tension",
+    [("N/m", 1.0), ("mN/m", 1e-3)]
+);
+dimension!(
+    ForceDim,
+    "a force",
+    [("N", 1.0), ("mN", 1e-3), ("uN", 1e-6)]
+);
+dimension!(
+    AreaDensityDim,
+    "a number per area",
+    [
+        ("1/m^2", 1.0),
+        ("1/m2", 1.0),
+        ("1/cm^2", 1e4),
+        ("1/cm2", 1e4),
+        ("1/mm^2", 1e6),
+        ("1/mm2", 1e6)
+    ]
+);
 
 /// A value of dimension `D`, in SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,9 +159,12 @@ pub fn parse_quantity<D: Dimension>(s: &str) -> Result<f64, String> {
         Some((a, b)) => (a.trim(), b.trim()),
         None => (&t[..split], t[split..].trim()),
     };
-    let value: f64 = num
-        .parse()
-        .map_err(|_| format!("'{s}' is not a number followed by a unit (e.g. '{}')", example::<D>()))?;
+    let value: f64 = num.parse().map_err(|_| {
+        format!(
+            "'{s}' is not a number followed by a unit (e.g. '{}')",
+            example::<D>()
+        )
+    })?;
     if unit.is_empty() {
         return Ok(value);
     }
@@ -91,7 +174,11 @@ pub fn parse_quantity<D: Dimension>(s: &str) -> Result<f64, String> {
         }
     }
     let allowed: Vec<&str> = D::UNITS.iter().map(|(u, _)| *u).collect();
-    Err(format!("'{s}': unit '{unit}' is not {}; use one of {}", D::WHAT, allowed.join(", ")))
+    Err(format!(
+        "'{s}': unit '{unit}' is not {}; use one of {}",
+        D::WHAT,
+        allowed.join(", ")
+    ))
 }
 
 fn example<D: Dimension>() -> String {
@@ -104,7 +191,13 @@ impl<'de, D: Dimension> Deserialize<'de> for Q<D> {
         impl<D: Dimension> Visitor<'_> for V<D> {
             type Value = Q<D>;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                write!(f, "{} in {} (a number), or a string with a unit such as '{}'", D::WHAT, D::UNITS[0].0, example::<D>())
+                write!(
+                    f,
+                    "{} in {} (a number), or a string with a unit such as '{}'",
+                    D::WHAT,
+                    D::UNITS[0].0,
+                    example::<D>()
+                )
             }
             fn visit_f64<E: de::Error>(self, v: f64) -> Result<Q<D>, E> {
                 Ok(Q::new(v))
@@ -138,7 +231,9 @@ mod tests {
         assert_eq!(parse_quantity::<LengthDim>("4 mm").unwrap(), 0.004);
         assert_eq!(parse_quantity::<LengthDim>("4mm").unwrap(), 0.004);
         assert!((parse_quantity::<SpeedDim>("36 km/h").unwrap() - 10.0).abs() < 1e-12);
-        assert!((parse_quantity::<AngleDim>("180 deg").unwrap() - std::f64::consts::PI).abs() < 1e-12);
+        assert!(
+            (parse_quantity::<AngleDim>("180 deg").unwrap() - std::f64::consts::PI).abs() < 1e-12
+        );
         let e = parse_quantity::<LengthDim>("2 kg").unwrap_err();
         assert!(e.contains("not a length") && e.contains("mm"), "{e}");
         assert!(parse_quantity::<LengthDim>("abc").is_err());

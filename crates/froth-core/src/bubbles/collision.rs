@@ -54,18 +54,39 @@ pub struct Normal {
 
 /// Eqs. (1) and (7). `overlap` > 0 in contact; `bonded` allows tension up to `strength`.
 #[inline]
-pub fn normal_force(overlap: f64, v_n: f64, k_coll: f64, k_coh: f64, c_coll: f64, c_coh: f64, bonded: bool, strength: f64) -> Normal {
+pub fn normal_force(
+    overlap: f64,
+    v_n: f64,
+    k_coll: f64,
+    k_coh: f64,
+    c_coll: f64,
+    c_coh: f64,
+    bonded: bool,
+    strength: f64,
+) -> Normal {
     if overlap >= 0.0 {
-        Normal { force: k_coll * overlap - c_coll * v_n, bond_holds: bonded }
+        Normal {
+            force: k_coll * overlap - c_coll * v_n,
+            bond_holds: bonded,
+        }
     } else if bonded {
         let tension = -k_coh * overlap;
         if tension > strength {
-            Normal { force: 0.0, bond_holds: false }
+            Normal {
+                force: 0.0,
+                bond_holds: false,
+            }
         } else {
-            Normal { force: k_coh * overlap - c_coh * v_n, bond_holds: true }
+            Normal {
+                force: k_coh * overlap - c_coh * v_n,
+                bond_holds: true,
+            }
         }
     } else {
-        Normal { force: 0.0, bond_holds: false }
+        Normal {
+            force: 0.0,
+            bond_holds: false,
+        }
     }
 }
 

@@ -40,14 +40,25 @@ fn key(a: u64, b: u64) -> (u64, u64) {
 /// Builds the pairs whose gap |x_i - x_j| - r_i - r_j is below `skin`, from `grid` (built on
 /// `x`, cell size at least 2 max(r) + skin). A pair is bonded when both bubbles are dry and
 /// they touch now or were bonded before (`bonds`, sorted).
-pub fn build(out: &mut Pairs, grid: &Grid, x: &[DVec3], r: &[f64], dry: &[bool], id: &[u64], bonds: &[(u64, u64)], skin: f64) {
+pub fn build(
+    out: &mut Pairs,
+    grid: &Grid,
+    x: &[DVec3],
+    r: &[f64],
+    dry: &[bool],
+    id: &[u64],
+    bonds: &[(u64, u64)],
+    skin: f64,
+) {
     let n = x.len();
     let reach = grid.cell_size();
     let visit = |i: usize, f: &mut dyn FnMut(usize, bool)| {
         grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
             let gap = d.length() - r[i] - r[j];
             if gap < skin {
-                let bonded = dry[i] && dry[j] && (gap <= 0.0 || bonds.binary_search(&key(id[i], id[j])).is_ok());
+                let bonded = dry[i]
+                    && dry[j]
+                    && (gap <= 0.0 || bonds.binary_search(&key(id[i], id[j])).is_ok());
                 f(j, bonded);
             }
         });
@@ -73,7 +84,8 @@ pub fn build(out: &mut Pairs, grid: &Grid, x: &[DVec3], r: &[f64], dry: &[bool],
     out.bonded.resize(total, false);
     let rows: Vec<(usize, &mut [u32], &mut [u32], &mut [bool])> = {
         let mut v = Vec::with_capacity(n);
-        let (mut js, mut rs, mut bs): (&mut [u32], &mut [u32], &mut [bool]) = (&mut out.j, &mut out.row, &mut out.bonded);
+        let (mut js, mut rs, mut bs): (&mut [u32], &mut [u32], &mut [bool]) =
+            (&mut out.j, &mut out.row, &mut out.bonded);
         for (i, &c) in counts.iter().enumerate() {
             let c = c as usize;
             let (a, ta) = std::mem::take(&mut js).split_at_mut(c);

@@ -41,7 +41,10 @@ pub fn beta(law: &DragLaw, fluid: &Fluid, radius: f64, slip: f64) -> f64 {
     // 0.5 C_d rho pi r^2 |u|: the quadratic law's beta for a coefficient C_d.
     let quadratic = |cd: f64| 0.5 * cd * fluid.density * PI * radius * radius * slip;
     match *law {
-        DragLaw::Cleary2008 { coefficient, switch_reynolds } => {
+        DragLaw::Cleary2008 {
+            coefficient,
+            switch_reynolds,
+        } => {
             if re < switch_reynolds {
                 stokes
             } else {
@@ -57,7 +60,8 @@ pub fn beta(law: &DragLaw, fluid: &Fluid, radius: f64, slip: f64) -> f64 {
             }
         }
         DragLaw::TomiyamaContaminated => {
-            let eo = fluid.gravity * fluid.density_difference * 4.0 * radius * radius / fluid.surface_tension;
+            let eo = fluid.gravity * fluid.density_difference * 4.0 * radius * radius
+                / fluid.surface_tension;
             let viscous = stokes * (1.0 + 0.15 * re.powf(0.687));
             viscous.max(quadratic(8.0 / 3.0 * eo / (eo + 4.0)))
         }
@@ -69,12 +73,21 @@ mod tests {
     use super::*;
 
     fn water() -> Fluid {
-        Fluid { density: 1000.0, viscosity: 1e-3, density_difference: 998.0, surface_tension: 0.072, gravity: 9.81 }
+        Fluid {
+            density: 1000.0,
+            viscosity: 1e-3,
+            density_difference: 998.0,
+            surface_tension: 0.072,
+            gravity: 9.81,
+        }
     }
 
     #[test]
     fn paper_law_is_stokes_below_one_and_quadratic_above_the_meeting_point() {
-        let law = DragLaw::Cleary2008 { coefficient: 0.2, switch_reynolds: 120.0 };
+        let law = DragLaw::Cleary2008 {
+            coefficient: 0.2,
+            switch_reynolds: 120.0,
+        };
         let f = water();
         let r = 0.5e-3;
         let stokes = 6.0 * PI * r * 1e-3;
@@ -91,7 +104,10 @@ mod tests {
         let above = beta(&law, &f, r, u_sw * 1.001);
         assert!((above / below - 1.0).abs() < 0.01, "{below} {above}");
         // The printed switch at Re = 1 drops the drag by 24 / C_d = 120.
-        let printed = DragLaw::Cleary2008 { coefficient: 0.2, switch_reynolds: 1.0 };
+        let printed = DragLaw::Cleary2008 {
+            coefficient: 0.2,
+            switch_reynolds: 1.0,
+        };
         let u1 = 1e-3 / (2.0 * 1000.0 * r);
         let ratio = beta(&printed, &f, r, u1 * 0.999) / beta(&printed, &f, r, u1 * 1.001);
         assert!((ratio - 120.0).abs() < 0.5, "{ratio}");

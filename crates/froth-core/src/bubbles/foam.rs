@@ -50,7 +50,15 @@ pub enum Event {
 }
 
 /// Draws this step's events. `step` numbers the step (part of every draw).
-pub fn events(b: &BubbleParticles, radius: &[f64], pairs: &Pairs, p: &BubbleParams, seed: u64, step: u64, dt: f64) -> Vec<Event> {
+pub fn events(
+    b: &BubbleParticles,
+    radius: &[f64],
+    pairs: &Pairs,
+    p: &BubbleParams,
+    seed: u64,
+    step: u64,
+    dt: f64,
+) -> Vec<Event> {
     let n = b.len();
     let mut used = vec![false; n];
     let mut out = Vec::new();
@@ -79,11 +87,18 @@ pub fn events(b: &BubbleParticles, radius: &[f64], pairs: &Pairs, p: &BubblePara
             if used[i] || used[j] {
                 continue;
             }
-            let (big, small) = if b.gas[i] > b.gas[j] || (b.gas[i] == b.gas[j] && a < c) { (i, j) } else { (j, i) };
+            let (big, small) = if b.gas[i] > b.gas[j] || (b.gas[i] == b.gas[j] && a < c) {
+                (i, j)
+            } else {
+                (j, i)
+            };
             if c_merge > 0.0 && random::uniform(seed, stream::COALESCENCE, a, c, step) < c_merge {
                 used[i] = true;
                 used[j] = true;
-                out.push(Event::Merge { keep: big, gone: small });
+                out.push(Event::Merge {
+                    keep: big,
+                    gone: small,
+                });
             } else if c_split > 0.0
                 && radius_of(0.5 * b.gas[big]) >= p.min_split_radius
                 && random::uniform(seed, stream::SPLITTING, a, c, step) < c_split
@@ -95,7 +110,10 @@ pub fn events(b: &BubbleParticles, radius: &[f64], pairs: &Pairs, p: &BubblePara
                 let z = 2.0 * u - 1.0;
                 let phi = 2.0 * std::f64::consts::PI * w;
                 let s = (1.0 - z * z).max(0.0).sqrt();
-                out.push(Event::Split { i: big, direction: DVec3::new(s * phi.cos(), s * phi.sin(), z) });
+                out.push(Event::Split {
+                    i: big,
+                    direction: DVec3::new(s * phi.cos(), s * phi.sin(), z),
+                });
             }
         }
     }
@@ -174,12 +192,38 @@ mod tests {
     fn merging_and_splitting_conserve_gas_and_momentum() {
         let mut b = BubbleParticles::default();
         b.push(3, DVec3::ZERO, DVec3::X, volume_of(1e-3), 0.0, false, false);
-        b.push(8, DVec3::new(1.5e-3, 0.0, 0.0), DVec3::ZERO, volume_of(0.5e-3), 0.0, false, false);
-        b.push(9, DVec3::new(9e-3, 0.0, 0.0), DVec3::ZERO, volume_of(0.7e-3), 0.0, true, false);
+        b.push(
+            8,
+            DVec3::new(1.5e-3, 0.0, 0.0),
+            DVec3::ZERO,
+            volume_of(0.5e-3),
+            0.0,
+            false,
+            false,
+        );
+        b.push(
+            9,
+            DVec3::new(9e-3, 0.0, 0.0),
+            DVec3::ZERO,
+            volume_of(0.7e-3),
+            0.0,
+            true,
+            false,
+        );
         let before: f64 = b.gas.iter().sum();
         let mom: DVec3 = (0..3).map(|i| b.v[i] * b.gas[i]).sum();
         let mut next = 10;
-        let a = apply(&mut b, &[Event::Merge { keep: 0, gone: 1 }, Event::Split { i: 2, direction: DVec3::Z }], &mut next);
+        let a = apply(
+            &mut b,
+            &[
+                Event::Merge { keep: 0, gone: 1 },
+                Event::Split {
+                    i: 2,
+                    direction: DVec3::Z,
+                },
+            ],
+            &mut next,
+        );
         assert_eq!((a.merged, a.split), (1, 1));
         assert_eq!(b.len(), 3);
         assert_eq!(b.id, vec![3, 9, 10]);

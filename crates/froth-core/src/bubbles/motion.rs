@@ -51,7 +51,11 @@ pub struct Surroundings {
 impl Surroundings {
     /// A bubble alone in still liquid (s = 1) or in air (s = 0).
     pub fn uniform(n: usize, immersion: f64) -> Self {
-        Surroundings { immersion: vec![immersion; n], fluid_velocity: vec![DVec3::ZERO; n], drag_factor: vec![1.0; n] }
+        Surroundings {
+            immersion: vec![immersion; n],
+            fluid_velocity: vec![DVec3::ZERO; n],
+            drag_factor: vec![1.0; n],
+        }
     }
 }
 
@@ -65,7 +69,12 @@ pub struct Model<'a> {
 
 impl<'a> Model<'a> {
     pub fn new(p: &'a BubbleParams, gravity: DVec3, liquid_density: f64) -> Self {
-        Model { p, gravity, liquid_density, zeta: collision::damping_ratio(p.restitution) }
+        Model {
+            p,
+            gravity,
+            liquid_density,
+            zeta: collision::damping_ratio(p.restitution),
+        }
     }
     #[inline]
     fn fluid_density(&self, s: f64) -> f64 {
@@ -90,11 +99,15 @@ impl<'a> Model<'a> {
     #[inline]
     pub fn stiffness(&self, r: f64) -> (f64, f64) {
         let floor = if self.p.overlap_limit > 0.0 {
-            self.liquid_density * self.gravity.length() * 4.0 / 3.0 * std::f64::consts::PI * r * r / self.p.overlap_limit
+            self.liquid_density * self.gravity.length() * 4.0 / 3.0 * std::f64::consts::PI * r * r
+                / self.p.overlap_limit
         } else {
             0.0
         };
-        (self.p.collision_stiffness.max(floor), self.p.cohesion_stiffness.max(floor))
+        (
+            self.p.collision_stiffness.max(floor),
+            self.p.cohesion_stiffness.max(floor),
+        )
     }
     fn liquid(&self) -> Fluid {
         Fluid {
@@ -117,7 +130,10 @@ impl<'a> Model<'a> {
     /// Drag coefficients per slip speed in the liquid and in the air [kg/s].
     #[inline]
     pub fn betas(&self, r: f64, slip_liquid: f64, slip_air: f64) -> (f64, f64) {
-        (drag::beta(&self.p.drag, &self.liquid(), r, slip_liquid), drag::beta(&self.p.drag, &self.air(), r, slip_air))
+        (
+            drag::beta(&self.p.drag, &self.liquid(), r, slip_liquid),
+            drag::beta(&self.p.drag, &self.air(), r, slip_air),
+        )
     }
     /// Shortest contact time of bubble of inertia `m` and radius `r` with any partner: a pair's
     /// stiffness is set by its smaller bubble, whose mass bounds the pair's effective mass
@@ -154,106 +170,129 @@ impl Step<'_> {
     /// Buoyancy, contacts, walls and external forces at the current state; then breaks the
     /// bonds stretched beyond their strength (both rows of a pair decide alike: the overlap
     /// and the bond flag are the same from either side).
-    fn forces(&self, b: &BubbleParticles, pairs: &mut Pairs, force: &mut [DVec3], wall_holds: &mut [bool]) {
-        let (radius, mass, model, zeta, strength) = (self.radius, self.mass, self.model, self.zeta, self.strength);
+    fn forces(
+        &self,
+        b: &BubbleParticles,
+        pairs: &mut Pairs,
+        force: &mut [DVec3],
+        wall_holds: &mut [bool],
+    ) {
+        let (radius, mass, model, zeta, strength) =
+            (self.radius, self.mass, self.model, self.zeta, self.strength);
         {
             let (x, v, dry, wb) = (&b.x, &b.v, &b.dry, &b.wall_bond);
             let pr: &Pairs = pairs;
-            force.par_iter_mut().zip(wall_holds.par_iter_mut()).enumerate().for_each(|(i, (f, holds))| {
-                let mut sum = model.buoyancy(b.gas[i], self.env.immersion[i]);
-                for k in pr.range(i) {
-                    let j = pr.j[k] as usize;
-                    let d = x[i] - x[j];
-                    let dist = d.length();
-                    if dist <= 0.0 {
-                        continue;
-                    }
-                    let nrm = d / dist;
-                    let overlap = radius[i] + radius[j] - dist;
-                    let vn = (v[i] - v[j]).dot(nrm);
-                    let m = collision::pair_mass(mass[i], mass[j]);
-                    let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
-                    let nf = collision::normal_force(
-                        overlap,
-                        vn,
-                        kc,
-                        kh,
-                        collision::damping(kc, m, zeta),
-                        collision::damping(kh, m, zeta),
-                        pr.bonded[k],
-                        strength,
-                    );
-                    sum += nrm * nf.force;
-                    if pr.bonded[k] && nf.bond_holds {
-                        // Bonded dry foam resists shear through its films: a tangential dashpot
-                        // with the normal damping constant (wet contacts have none, as the
-                        // paper says: the liquid between them lubricates).
-                        let vt = (v[i] - v[j]) - nrm * vn;
-                        sum -= vt * collision::damping(kh, m, zeta);
-                    }
-                }
-                let mut bond_kept = false;
-                if let (Some(s), true) = (self.solids, self.near_wall[i]) {
-                    let bonded = wb[i] && dry[i];
-                    let (kc, kh) = model.stiffness(radius[i]);
-                    let reach = radius[i] + if bonded && kh > 0.0 { strength / kh } else { 0.0 };
-                    s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
-                        let overlap = radius[i] - phi;
-                        let vn = (v[i] - vw).dot(nrm);
-                        let m = mass[i];
-                        let Normal { force, bond_holds } = collision::normal_force(
+            force
+                .par_iter_mut()
+                .zip(wall_holds.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (f, holds))| {
+                    let mut sum = model.buoyancy(b.gas[i], self.env.immersion[i]);
+                    for k in pr.range(i) {
+                        let j = pr.j[k] as usize;
+                        let d = x[i] - x[j];
+                        let dist = d.length();
+                        if dist <= 0.0 {
+                            continue;
+                        }
+                        let nrm = d / dist;
+                        let overlap = radius[i] + radius[j] - dist;
+                        let vn = (v[i] - v[j]).dot(nrm);
+                        let m = collision::pair_mass(mass[i], mass[j]);
+                        let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
+                        let nf = collision::normal_force(
                             overlap,
                             vn,
                             kc,
                             kh,
                             collision::damping(kc, m, zeta),
                             collision::damping(kh, m, zeta),
-                            bonded,
+                            pr.bonded[k],
                             strength,
                         );
-                        sum += nrm * force;
-                        if bonded && bond_holds {
-                            let vt = (v[i] - vw) - nrm * vn;
+                        sum += nrm * nf.force;
+                        if pr.bonded[k] && nf.bond_holds {
+                            // Bonded dry foam resists shear through its films: a tangential dashpot
+                            // with the normal damping constant (wet contacts have none, as the
+                            // paper says: the liquid between them lubricates).
+                            let vt = (v[i] - v[j]) - nrm * vn;
                             sum -= vt * collision::damping(kh, m, zeta);
                         }
-                        bond_kept |= bond_holds;
-                    });
-                }
-                if let Some(e) = self.external {
-                    sum += e[i];
-                }
-                *f = sum;
-                *holds = bond_kept;
-            });
+                    }
+                    let mut bond_kept = false;
+                    if let (Some(s), true) = (self.solids, self.near_wall[i]) {
+                        let bonded = wb[i] && dry[i];
+                        let (kc, kh) = model.stiffness(radius[i]);
+                        let reach = radius[i]
+                            + if bonded && kh > 0.0 {
+                                strength / kh
+                            } else {
+                                0.0
+                            };
+                        s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
+                            let overlap = radius[i] - phi;
+                            let vn = (v[i] - vw).dot(nrm);
+                            let m = mass[i];
+                            let Normal { force, bond_holds } = collision::normal_force(
+                                overlap,
+                                vn,
+                                kc,
+                                kh,
+                                collision::damping(kc, m, zeta),
+                                collision::damping(kh, m, zeta),
+                                bonded,
+                                strength,
+                            );
+                            sum += nrm * force;
+                            if bonded && bond_holds {
+                                let vt = (v[i] - vw) - nrm * vn;
+                                sum -= vt * collision::damping(kh, m, zeta);
+                            }
+                            bond_kept |= bond_holds;
+                        });
+                    }
+                    if let Some(e) = self.external {
+                        sum += e[i];
+                    }
+                    *f = sum;
+                    *holds = bond_kept;
+                });
         }
         let x = &b.x;
         let (row, js) = (&pairs.row, &pairs.j);
-        pairs.bonded.par_iter_mut().enumerate().for_each(|(k, bonded)| {
-            if *bonded {
-                let (i, j) = (row[k] as usize, js[k] as usize);
-                let overlap = radius[i] + radius[j] - (x[i] - x[j]).length();
-                let (_, kh) = model.stiffness(radius[i].min(radius[j]));
-                if overlap < 0.0 && -kh * overlap > strength {
-                    *bonded = false;
+        pairs
+            .bonded
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(k, bonded)| {
+                if *bonded {
+                    let (i, j) = (row[k] as usize, js[k] as usize);
+                    let overlap = radius[i] + radius[j] - (x[i] - x[j]).length();
+                    let (_, kh) = model.stiffness(radius[i].min(radius[j]));
+                    if overlap < 0.0 && -kh * overlap > strength {
+                        *bonded = false;
+                    }
                 }
-            }
-        });
+            });
     }
 
     /// v <- v + tau F / m with the drag implicit: (m/tau + beta) v' = m v/tau + F + beta v_f.
     fn kick(&self, b: &mut BubbleParticles, force: &[DVec3], impulse: &mut [DVec3], tau: f64) {
         let (env, model, radius, mass) = (self.env, self.model, self.radius, self.mass);
-        b.v.par_iter_mut().zip(impulse.par_iter_mut()).enumerate().for_each(|(i, (vi, ji))| {
-            let s = env.immersion[i];
-            let vf = env.fluid_velocity[i];
-            let (bl, ba) = model.betas(radius[i], (*vi - vf).length(), vi.length());
-            let bl = s * bl * env.drag_factor[i];
-            let ba = (1.0 - s) * ba;
-            let m = mass[i];
-            let vnew = (*vi * (m / tau) + force[i] + vf * bl) / (m / tau + bl + ba);
-            *ji += (vf - vnew) * (bl * tau);
-            *vi = vnew;
-        });
+        b.v.par_iter_mut()
+            .zip(impulse.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (vi, ji))| {
+                let s = env.immersion[i];
+                let vf = env.fluid_velocity[i];
+                let (bl, ba) = model.betas(radius[i], (*vi - vf).length(), vi.length());
+                let bl = s * bl * env.drag_factor[i];
+                let ba = (1.0 - s) * ba;
+                let m = mass[i];
+                let vnew = (*vi * (m / tau) + force[i] + vf * bl) / (m / tau + bl + ba);
+                *ji += (vf - vnew) * (bl * tau);
+                *vi = vnew;
+            });
     }
 }
 
@@ -282,8 +321,13 @@ pub fn advance(
 ) -> Report {
     let n = b.len();
     let p = model.p;
-    let mass: Vec<f64> = (0..n).into_par_iter().map(|i| model.inertia(b.gas[i], env.immersion[i])).collect();
-    let shortest = -crate::reduce::max(n, f64::NEG_INFINITY, |i| -model.contact_time(mass[i], radius[i]));
+    let mass: Vec<f64> = (0..n)
+        .into_par_iter()
+        .map(|i| model.inertia(b.gas[i], env.immersion[i]))
+        .collect();
+    let shortest = -crate::reduce::max(n, f64::NEG_INFINITY, |i| {
+        -model.contact_time(mass[i], radius[i])
+    });
     let subs = model.substeps(dt, shortest, substep_cap);
     let h = dt / subs as f64;
     let zeta = model.zeta;
@@ -307,13 +351,25 @@ pub fn advance(
             })
             .collect(),
     };
-    let ctx = Step { radius, solids, env, model, mass: &mass, near_wall: &near_wall, strength, zeta, external };
+    let ctx = Step {
+        radius,
+        solids,
+        env,
+        model,
+        mass: &mass,
+        near_wall: &near_wall,
+        strength,
+        zeta,
+        external,
+    };
     ctx.forces(b, pairs, &mut force, &mut wall_holds);
     for _ in 0..subs {
         // Velocity Verlet: half kick, drift, forces at the new positions (damping with the
         // half-step velocities), half kick. The drag is implicit in each half kick.
         ctx.kick(b, &force, &mut impulse, 0.5 * h);
-        b.x.par_iter_mut().zip(b.v.par_iter()).for_each(|(x, &v)| *x += v * h);
+        b.x.par_iter_mut()
+            .zip(b.v.par_iter())
+            .for_each(|(x, &v)| *x += v * h);
         ctx.forces(b, pairs, &mut force, &mut wall_holds);
         ctx.kick(b, &force, &mut impulse, 0.5 * h);
         let dry = &b.dry;
@@ -332,7 +388,10 @@ pub fn advance(
         });
     }
     b.age.par_iter_mut().for_each(|a| *a += dt);
-    Report { substeps: subs, liquid_impulse: impulse }
+    Report {
+        substeps: subs,
+        liquid_impulse: impulse,
+    }
 }
 
 #[cfg(test)]
@@ -352,7 +411,10 @@ mod tests {
         let model = Model::new(p, DVec3::new(0.0, 0.0, -9.81), 1000.0);
         let mut b = one_bubble(r);
         let env = Surroundings::uniform(1, 1.0);
-        let mut pairs = Pairs { start: vec![0, 0], ..Default::default() };
+        let mut pairs = Pairs {
+            start: vec![0, 0],
+            ..Default::default()
+        };
         let steps = (t / dt).round() as usize;
         for _ in 0..steps {
             advance(&mut b, &[r], &mut pairs, None, &env, &model, dt, None, 1000);
@@ -376,7 +438,10 @@ mod tests {
         assert!(re < 1.0, "Re {re}");
         for dt in [1e-5, 1e-4, 1e-3, 5e-3] {
             let u = rise(&p, r, dt, 0.05);
-            assert!((u / u_stokes - 1.0).abs() < 1e-6, "Stokes dt {dt}: {u} vs {u_stokes}");
+            assert!(
+                (u / u_stokes - 1.0).abs() < 1e-6,
+                "Stokes dt {dt}: {u} vs {u_stokes}"
+            );
         }
         // Quadratic regime: water viscosity, r = 1 mm -> Re ~ 700.
         p.liquid_viscosity = 1e-3;
@@ -390,7 +455,10 @@ mod tests {
         assert!(re > 120.0, "Re {re}");
         for dt in [1e-4, 1e-3, 5e-3] {
             let u = rise(&p, r, dt, 1.0);
-            assert!((u / u_quad - 1.0).abs() < 1e-6, "quadratic dt {dt}: {u} vs {u_quad}");
+            assert!(
+                (u / u_quad - 1.0).abs() < 1e-6,
+                "quadratic dt {dt}: {u} vs {u_quad}"
+            );
         }
     }
 
@@ -403,19 +471,57 @@ mod tests {
             p.restitution = e;
             p.liquid_viscosity = 1e-30;
             p.air_viscosity = 1e-30;
-            p.drag = DragLaw::Cleary2008 { coefficient: 0.0, switch_reynolds: f64::INFINITY };
+            p.drag = DragLaw::Cleary2008 {
+                coefficient: 0.0,
+                switch_reynolds: f64::INFINITY,
+            };
             let model = Model::new(&p, DVec3::ZERO, 1000.0);
             let r = 1e-3;
             let mut b = BubbleParticles::default();
-            b.push(0, DVec3::new(-1.05 * r, 0.0, 0.0), DVec3::new(0.01, 0.0, 0.0), volume_of(r), 0.0, false, false);
-            b.push(1, DVec3::new(1.05 * r, 0.0, 0.0), DVec3::new(-0.01, 0.0, 0.0), volume_of(r), 0.0, false, false);
+            b.push(
+                0,
+                DVec3::new(-1.05 * r, 0.0, 0.0),
+                DVec3::new(0.01, 0.0, 0.0),
+                volume_of(r),
+                0.0,
+                false,
+                false,
+            );
+            b.push(
+                1,
+                DVec3::new(1.05 * r, 0.0, 0.0),
+                DVec3::new(-0.01, 0.0, 0.0),
+                volume_of(r),
+                0.0,
+                false,
+                false,
+            );
             let env = Surroundings::uniform(2, 1.0);
-            let mut pairs = Pairs { start: vec![0, 1, 2], j: vec![1, 0], row: vec![0, 1], bonded: vec![false, false] };
+            let mut pairs = Pairs {
+                start: vec![0, 1, 2],
+                j: vec![1, 0],
+                row: vec![0, 1],
+                bonded: vec![false, false],
+            };
             for _ in 0..2000 {
-                advance(&mut b, &[r, r], &mut pairs, None, &env, &model, 1e-4, None, 10_000);
+                advance(
+                    &mut b,
+                    &[r, r],
+                    &mut pairs,
+                    None,
+                    &env,
+                    &model,
+                    1e-4,
+                    None,
+                    10_000,
+                );
             }
             let rel = b.v[1].x - b.v[0].x;
-            assert!(((rel / 0.02) - e).abs() < 0.01 * e, "e {e}: measured {}", rel / 0.02);
+            assert!(
+                ((rel / 0.02) - e).abs() < 0.01 * e,
+                "e {e}: measured {}",
+                rel / 0.02
+            );
         }
     }
 }

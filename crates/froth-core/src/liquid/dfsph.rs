@@ -31,7 +31,10 @@ pub enum Mode<'a> {
     Density(&'a [f64]),
     /// Divergence free: particles with fewer than `min_neighbors` neighbours are left out (a
     /// splash particle has no meaningful divergence), as in Bender & Koschier.
-    Divergence { n_neighbors: &'a [u32], min_neighbors: u32 },
+    Divergence {
+        n_neighbors: &'a [u32],
+        min_neighbors: u32,
+    },
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -90,10 +93,14 @@ pub fn solve(
         }
         {
             let (active, app) = (&work.active, &work.app);
-            work.r.par_iter_mut().zip(work.z.par_iter_mut()).enumerate().for_each(|(i, (r, z))| {
-                *r = if active[i] { b[i] - app[i] } else { 0.0 };
-                *z = *r * alpha[i] / dt2;
-            });
+            work.r
+                .par_iter_mut()
+                .zip(work.z.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (r, z))| {
+                    *r = if active[i] { b[i] - app[i] } else { 0.0 };
+                    *z = *r * alpha[i] / dt2;
+                });
         }
         work.d.copy_from_slice(&work.z);
         let mut rz = dot(&work.r, &work.z);
@@ -101,7 +108,9 @@ pub fn solve(
             let r = &work.r;
             let err = reduce::sum(n, |i| r[i].abs()) / n as f64;
             report.error = err;
-            if (report.iterations >= s.min_iterations && err <= CG_TARGET * s.tolerance) || report.iterations >= s.max_iterations {
+            if (report.iterations >= s.min_iterations && err <= CG_TARGET * s.tolerance)
+                || report.iterations >= s.max_iterations
+            {
                 break;
             }
             report.iterations += 1;
@@ -136,7 +145,10 @@ pub fn solve(
             rz = rz_new;
             {
                 let z = &work.z;
-                work.d.par_iter_mut().enumerate().for_each(|(i, d)| *d = z[i] + beta * *d);
+                work.d
+                    .par_iter_mut()
+                    .enumerate()
+                    .for_each(|(i, d)| *d = z[i] + beta * *d);
             }
         }
         // Complementarity: negative pressures leave, compressed particles outside join; stop
@@ -167,14 +179,20 @@ pub fn solve(
         total = (0..n)
             .map(|i| {
                 let e = b[i] - work.app[i];
-                if p[i] > 0.0 { e.abs() } else { e.max(0.0) }
+                if p[i] > 0.0 {
+                    e.abs()
+                } else {
+                    e.max(0.0)
+                }
             })
             .sum();
     }
     // Final velocities; the error is that of the linearised complementarity problem.
     {
         let dvp = &work.dvp;
-        v.par_iter_mut().enumerate().for_each(|(i, vi)| *vi = v_star[i] + dvp[i]);
+        v.par_iter_mut()
+            .enumerate()
+            .for_each(|(i, vi)| *vi = v_star[i] + dvp[i]);
     }
     report.error = total / n as f64;
     report
@@ -211,9 +229,13 @@ impl Work {
 /// out = A p = -dt Drho~/Dt(dv(p)), the linear map from pressure to the residual's decrease.
 /// `dv` is scratch for the velocity changes.
 fn apply(ctx: &Ctx, p: &[f64], dt: f64, dv: &mut [DVec3], out: &mut [f64]) {
-    dv.par_iter_mut().enumerate().for_each(|(i, d)| *d = pressure_dv(ctx, p, dt, i));
+    dv.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, d)| *d = pressure_dv(ctx, p, dt, i));
     let dv_ro: &[DVec3] = dv;
-    out.par_iter_mut().enumerate().for_each(|(i, o)| *o = -dt * density_rate_linear(ctx, dv_ro, i));
+    out.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, o)| *o = -dt * density_rate_linear(ctx, dv_ro, i));
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -225,7 +247,10 @@ fn residuals(ctx: &Ctx, mode: Mode, v: &[DVec3], residual: &mut [f64], dt: f64) 
     residual.par_iter_mut().enumerate().for_each(|(i, e)| {
         *e = match mode {
             Mode::Density(rho) => rho[i] + dt * density_rate(ctx, v, i) - 1.0,
-            Mode::Divergence { n_neighbors, min_neighbors } => {
+            Mode::Divergence {
+                n_neighbors,
+                min_neighbors,
+            } => {
                 if n_neighbors[i] < min_neighbors {
                     0.0
                 } else {

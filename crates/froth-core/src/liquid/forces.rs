@@ -24,13 +24,17 @@ pub fn non_pressure(
     if let SurfaceTension::Akinci2013 { .. } = surface_tension {
         // Akinci 2013 eq. (4): n_i = h sum_j (m_j / rho_j) grad W_ij, with m_j/rho_j = V0 / rho~_j.
         let rho = &scratch.density;
-        scratch.normal.par_iter_mut().enumerate().for_each(|(i, n)| {
-            let mut s = DVec3::ZERO;
-            for (j, g) in super::pairs(ctx, i) {
-                s += g / rho[j];
-            }
-            *n = s * h;
-        });
+        scratch
+            .normal
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, n)| {
+                let mut s = DVec3::ZERO;
+                for (j, g) in super::pairs(ctx, i) {
+                    s += g / rho[j];
+                }
+                *n = s * h;
+            });
     }
     let rho = &scratch.density;
     let normal = &scratch.normal;
@@ -59,7 +63,10 @@ pub fn non_pressure(
             // Monaghan (1992) artificial viscosity, approaching pairs only:
             // a_i = sum_j V0 alpha c h_s (v_ij . x_ij) / ((|x_ij|^2 + 0.01 h^2) rho~_ij) grad W_ij,
             // h_s = h / 2 the smoothing length.
-            Viscosity::Artificial { alpha, speed_of_sound } => {
+            Viscosity::Artificial {
+                alpha,
+                speed_of_sound,
+            } => {
                 let coeff = alpha * speed_of_sound * 0.5 * h;
                 let mut s = DVec3::ZERO;
                 for (j, g) in super::pairs(ctx, i) {

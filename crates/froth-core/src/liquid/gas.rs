@@ -18,7 +18,14 @@ use rayon::prelude::*;
 
 /// Advances the dissolved gas `g` over `dt` with diffusivity `d` [m^2/s]; `scratch` is a buffer
 /// of the particle count. Returns the number of sub-steps taken.
-pub fn diffuse(ctx: &Ctx, g: &mut [f64], scratch: &mut Vec<f64>, d: f64, dt: f64, spacing: f64) -> usize {
+pub fn diffuse(
+    ctx: &Ctx,
+    g: &mut [f64],
+    scratch: &mut Vec<f64>,
+    d: f64,
+    dt: f64,
+    spacing: f64,
+) -> usize {
     if d <= 0.0 || g.is_empty() {
         return 0;
     }

@@ -118,7 +118,13 @@ pub fn lattice_neighbors(kernel: &Kernel, spacing: f64) -> f64 {
 }
 
 /// Fills `grad` with V0 grad W_ij for every pair of `nb` (rows in the order of the list).
-pub fn pair_gradients(kernel: &Kernel, x: &[DVec3], nb: &NeighborList, volume: f64, grad: &mut Vec<[f32; 3]>) {
+pub fn pair_gradients(
+    kernel: &Kernel,
+    x: &[DVec3],
+    nb: &NeighborList,
+    volume: f64,
+    grad: &mut Vec<[f32; 3]>,
+) {
     grad.resize(nb.total(), [0.0; 3]);
     let n = nb.len();
     let mut rows: Vec<&mut [[f32; 3]]> = Vec::with_capacity(n);
@@ -148,12 +154,18 @@ pub fn g3(g: &[f32; 3]) -> DVec3 {
 pub fn pairs<'a>(ctx: &'a Ctx, i: usize) -> impl Iterator<Item = (usize, DVec3)> + 'a {
     let a = ctx.fluid_nb.start[i] as usize;
     let b = ctx.fluid_nb.start[i + 1] as usize;
-    ctx.fluid_nb.index[a..b].iter().zip(&ctx.grad[a..b]).map(|(&j, g)| (j as usize, g3(g)))
+    ctx.fluid_nb.index[a..b]
+        .iter()
+        .zip(&ctx.grad[a..b])
+        .map(|(&j, g)| (j as usize, g3(g)))
 }
 
 /// What the solids contribute at every particle (call after the solids moved).
 pub fn compute_contacts(x: &[DVec3], solids: &Solids, contact: &mut [Contact]) {
-    contact.par_iter_mut().zip(x.par_iter()).for_each(|(c, &xi)| *c = solids.contact(xi));
+    contact
+        .par_iter_mut()
+        .zip(x.par_iter())
+        .for_each(|(c, &xi)| *c = solids.contact(xi));
 }
 
 /// rho~_i = V0 (W(0) + sum_j W_ij) + Psi_i, and the DFSPH factor alpha_i.
@@ -221,4 +233,3 @@ pub fn pressure_dv(ctx: &Ctx, p: &[f64], dt: f64, i: usize) -> DVec3 {
 pub fn physical_pressure(p_hat: f64, density_norm: f64, rest_density: f64) -> f64 {
     p_hat * rest_density * density_norm * density_norm
 }
-

@@ -7,10 +7,19 @@
 use rayon::prelude::*;
 
 /// Fills `p_hat` (= rho0 p / rho^2 = p / (rho0 rho~^2)) from the normalised densities.
-pub fn equation_of_state(density: &[f64], p_hat: &mut [f64], rest_density: f64, speed_of_sound: f64, exponent: f64) {
+pub fn equation_of_state(
+    density: &[f64],
+    p_hat: &mut [f64],
+    rest_density: f64,
+    speed_of_sound: f64,
+    exponent: f64,
+) {
     let b = rest_density * speed_of_sound * speed_of_sound / exponent;
-    p_hat.par_iter_mut().zip(density.par_iter()).for_each(|(p, &rho)| {
-        let pressure = (b * (rho.powf(exponent) - 1.0)).max(0.0);
-        *p = pressure / (rest_density * rho * rho);
-    });
+    p_hat
+        .par_iter_mut()
+        .zip(density.par_iter())
+        .for_each(|(p, &rho)| {
+            let pressure = (b * (rho.powf(exponent) - 1.0)).max(0.0);
+            *p = pressure / (rest_density * rho * rho);
+        });
 }

@@ -47,7 +47,10 @@ impl OctantTable {
         for k in (0..nf).rev() {
             for j in (0..nf).rev() {
                 for i in (0..nf).rev() {
-                    s[idx(i, j, k)] = w[i + nf * (j + nf * k)] + s[idx(i + 1, j, k)] + s[idx(i, j + 1, k)] + s[idx(i, j, k + 1)]
+                    s[idx(i, j, k)] = w[i + nf * (j + nf * k)]
+                        + s[idx(i + 1, j, k)]
+                        + s[idx(i, j + 1, k)]
+                        + s[idx(i, j, k + 1)]
                         - s[idx(i + 1, j + 1, k)]
                         - s[idx(i + 1, j, k + 1)]
                         - s[idx(i, j + 1, k + 1)]
@@ -76,7 +79,8 @@ impl OctantTable {
                     let y = -h + (j as f64 + 0.5) * dq;
                     let z = -h + (k as f64 + 0.5) * dq;
                     let v = kernel.w(DVec3::new(a, y, z).length()) * dq * dq;
-                    p[j + (nq + 1) * k] = v + p[j + 1 + (nq + 1) * k] + p[j + (nq + 1) * (k + 1)] - p[j + 1 + (nq + 1) * (k + 1)];
+                    p[j + (nq + 1) * k] = v + p[j + 1 + (nq + 1) * k] + p[j + (nq + 1) * (k + 1)]
+                        - p[j + 1 + (nq + 1) * (k + 1)];
                 }
             }
             let per = nq / N;
@@ -86,7 +90,12 @@ impl OctantTable {
                 }
             }
         }
-        OctantTable { h, step, value, d_da }
+        OctantTable {
+            h,
+            step,
+            value,
+            d_da,
+        }
     }
 
     #[inline]
@@ -135,7 +144,11 @@ impl OctantTable {
             let ax = if corner & 1 == 0 { lo.x } else { hi.x };
             let ay = if corner & 2 == 0 { lo.y } else { hi.y };
             let az = if corner & 4 == 0 { lo.z } else { hi.z };
-            let sign = if (corner as u32).count_ones() % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if (corner as u32).count_ones() % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            };
             let (o, d) = self.octant(ax, ay, az);
             v += sign * o;
             // d/dp of O(min - p, ...) = -dO/d(argument)
@@ -162,14 +175,23 @@ mod tests {
         assert!((eighth - 0.125).abs() < 1e-3, "{eighth}");
         // Gradient of a box volume matches finite differences.
         let (min, max) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(0.05, 0.03, 0.02));
-        for p in [DVec3::new(0.06, 0.01, 0.01), DVec3::new(-0.01, -0.012, 0.021), DVec3::new(0.02, 0.015, 0.01)] {
+        for p in [
+            DVec3::new(0.06, 0.01, 0.01),
+            DVec3::new(-0.01, -0.012, 0.021),
+            DVec3::new(0.02, 0.015, 0.01),
+        ] {
             let (_, g) = t.box_volume(p, min, max);
             let e = 1e-4;
             for a in 0..3 {
                 let mut dp = DVec3::ZERO;
                 dp[a] = e;
-                let fd = (t.box_volume(p + dp, min, max).0 - t.box_volume(p - dp, min, max).0) / (2.0 * e);
-                assert!((fd - g[a]).abs() < 0.03 * g.length().max(1.0), "p {p} axis {a}: {fd} vs {}", g[a]);
+                let fd = (t.box_volume(p + dp, min, max).0 - t.box_volume(p - dp, min, max).0)
+                    / (2.0 * e);
+                assert!(
+                    (fd - g[a]).abs() < 0.03 * g.length().max(1.0),
+                    "p {p} axis {a}: {fd} vs {}",
+                    g[a]
+                );
             }
         }
     }

@@ -30,11 +30,19 @@ pub enum Shape {
     /// A solid block.
     Box { min: DVec3, max: DVec3 },
     /// A tank whose inside is [min, max], with walls of `wall` thickness outside it.
-    Container { min: DVec3, max: DVec3, wall: f64, open_top: bool },
+    Container {
+        min: DVec3,
+        max: DVec3,
+        wall: f64,
+        open_top: bool,
+    },
     /// A solid of revolution about the local z axis: a closed polygon of (radius, height) points.
     Revolved { profile: Vec<[f64; 2]> },
     /// A closed, outward-oriented triangle mesh.
-    Mesh { vertices: Vec<DVec3>, triangles: Vec<[u32; 3]> },
+    Mesh {
+        vertices: Vec<DVec3>,
+        triangles: Vec<[u32; 3]>,
+    },
 }
 
 impl Shape {
@@ -42,14 +50,25 @@ impl Shape {
     pub fn local_bounds(&self) -> (DVec3, DVec3) {
         match self {
             Shape::Box { min, max } => (*min, *max),
-            Shape::Container { min, max, wall, open_top } => {
+            Shape::Container {
+                min,
+                max,
+                wall,
+                open_top,
+            } => {
                 let top = if *open_top { max.z } else { max.z + wall };
-                (*min - DVec3::splat(*wall), DVec3::new(max.x + wall, max.y + wall, top))
+                (
+                    *min - DVec3::splat(*wall),
+                    DVec3::new(max.x + wall, max.y + wall, top),
+                )
             }
             Shape::Revolved { profile } => {
                 let r = profile.iter().map(|q| q[0]).fold(0.0, f64::max);
                 let z0 = profile.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
-                let z1 = profile.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
+                let z1 = profile
+                    .iter()
+                    .map(|q| q[1])
+                    .fold(f64::NEG_INFINITY, f64::max);
                 (DVec3::new(-r, -r, z0), DVec3::new(r, r, z1))
             }
             Shape::Mesh { vertices, .. } => vertices.iter().fold(
@@ -74,10 +93,19 @@ pub struct SolidParams {
 
 #[derive(Clone, Debug)]
 enum Primitive {
-    Box { min: DVec3, max: DVec3 },
+    Box {
+        min: DVec3,
+        max: DVec3,
+    },
     /// Walls between `outer` and `inner` boxes; `slabs` are the same walls as disjoint boxes.
-    Container { inner: (DVec3, DVec3), outer: (DVec3, DVec3), slabs: Vec<(DVec3, DVec3)> },
-    Revolved { profile: Vec<[f64; 2]> },
+    Container {
+        inner: (DVec3, DVec3),
+        outer: (DVec3, DVec3),
+        slabs: Vec<(DVec3, DVec3)>,
+    },
+    Revolved {
+        profile: Vec<[f64; 2]>,
+    },
     Mesh(MeshSdf),
 }
 
@@ -87,7 +115,10 @@ impl Primitive {
         match self {
             Primitive::Box { min, max } => sdf::solid_box(p, *min, *max),
             Primitive::Container { slabs, .. } => {
-                let mut best = Distance { phi: f64::INFINITY, normal: DVec3::Z };
+                let mut best = Distance {
+                    phi: f64::INFINITY,
+                    normal: DVec3::Z,
+                };
                 for (a, b) in slabs {
                     let d = sdf::solid_box(p, *a, *b);
                     if d.phi < best.phi {
@@ -103,7 +134,12 @@ impl Primitive {
 
     /// Uncalibrated boundary volume and its gradient (body frame): exact for boxes and tanks,
     /// the half-space form of the signed distance for the other shapes.
-    fn volume(&self, p: DVec3, tables: &VolumeTables, octant: &OctantTable) -> Option<(f64, DVec3, Distance)> {
+    fn volume(
+        &self,
+        p: DVec3,
+        tables: &VolumeTables,
+        octant: &OctantTable,
+    ) -> Option<(f64, DVec3, Distance)> {
         let d = self.distance(p);
         if d.phi >= tables.support() {
             return None;
@@ -121,7 +157,10 @@ impl Primitive {
                 let (vi, gi) = scaled(inner.0, inner.1);
                 (vo - vi, go - gi)
             }
-            _ => (tables.psi(d.phi) / tables.scale, -tables.slope(d.phi) / tables.scale * d.normal),
+            _ => (
+                tables.psi(d.phi) / tables.scale,
+                -tables.slope(d.phi) / tables.scale * d.normal,
+            ),
         };
         Some((psi, grad, d))
     }
@@ -179,21 +218,41 @@ pub struct Solids {
 }
 
 impl Solids {
-    pub fn new(params: &[SolidParams], tables: VolumeTables, octant: OctantTable, spacing: f64, t0: f64) -> Result<Self, String> {
+    pub fn new(
+        params: &[SolidParams],
+        tables: VolumeTables,
+        octant: OctantTable,
+        spacing: f64,
+        t0: f64,
+    ) -> Result<Self, String> {
         let h = tables.support();
         let mut bodies = Vec::new();
         for p in params {
             let primitives = match &p.shape {
-                Shape::Box { min, max } => vec![Primitive::Box { min: *min, max: *max }],
-                Shape::Container { min, max, wall, open_top } => {
+                Shape::Box { min, max } => vec![Primitive::Box {
+                    min: *min,
+                    max: *max,
+                }],
+                Shape::Container {
+                    min,
+                    max,
+                    wall,
+                    open_top,
+                } => {
                     let w = *wall;
                     let (a, b) = (*min, *max);
                     // The walls as disjoint slabs (for distances): the bottom under everything,
                     // x walls over the full depth, y walls between them.
                     let mut slabs = vec![
                         (a - DVec3::splat(w), DVec3::new(b.x + w, b.y + w, a.z)),
-                        (DVec3::new(a.x - w, a.y - w, a.z), DVec3::new(a.x, b.y + w, b.z)),
-                        (DVec3::new(b.x, a.y - w, a.z), DVec3::new(b.x + w, b.y + w, b.z)),
+                        (
+                            DVec3::new(a.x - w, a.y - w, a.z),
+                            DVec3::new(a.x, b.y + w, b.z),
+                        ),
+                        (
+                            DVec3::new(b.x, a.y - w, a.z),
+                            DVec3::new(b.x + w, b.y + w, b.z),
+                        ),
                         (DVec3::new(a.x, a.y - w, a.z), DVec3::new(b.x, a.y, b.z)),
                         (DVec3::new(a.x, b.y, a.z), DVec3::new(b.x, b.y + w, b.z)),
                     ];
@@ -203,12 +262,29 @@ impl Solids {
                     }
                     let outer = (a - DVec3::splat(w), DVec3::new(b.x + w, b.y + w, top));
                     // An open tank's inner box reaches past the rim so the rim is open.
-                    let inner = (a, if *open_top { DVec3::new(b.x, b.y, top + 2.0 * h) } else { b });
-                    vec![Primitive::Container { inner, outer, slabs }]
+                    let inner = (
+                        a,
+                        if *open_top {
+                            DVec3::new(b.x, b.y, top + 2.0 * h)
+                        } else {
+                            b
+                        },
+                    );
+                    vec![Primitive::Container {
+                        inner,
+                        outer,
+                        slabs,
+                    }]
                 }
-                Shape::Revolved { profile } => vec![Primitive::Revolved { profile: profile.clone() }],
-                Shape::Mesh { vertices, triangles } => {
-                    let m = MeshSdf::new(vertices, triangles, 0.5 * spacing, 1.5 * h).map_err(|e| format!("solid '{}': {e}", p.name))?;
+                Shape::Revolved { profile } => vec![Primitive::Revolved {
+                    profile: profile.clone(),
+                }],
+                Shape::Mesh {
+                    vertices,
+                    triangles,
+                } => {
+                    let m = MeshSdf::new(vertices, triangles, 0.5 * spacing, 1.5 * h)
+                        .map_err(|e| format!("solid '{}': {e}", p.name))?;
                     vec![Primitive::Mesh(m)]
                 }
             };
@@ -229,7 +305,12 @@ impl Solids {
             });
         }
         let any_moving = bodies.iter().any(|b| b.motion.is_some());
-        Ok(Solids { bodies, tables, octant, any_moving })
+        Ok(Solids {
+            bodies,
+            tables,
+            octant,
+            any_moving,
+        })
     }
 
     /// Calls `f(body, distance in world frame)` for each primitive within the support of `x`.
@@ -244,7 +325,13 @@ impl Solids {
             for p in &b.primitives {
                 let d = p.distance(xl);
                 if d.phi < h {
-                    f(b, Distance { phi: d.phi, normal: b.pose.1 * d.normal });
+                    f(
+                        b,
+                        Distance {
+                            phi: d.phi,
+                            normal: b.pose.1 * d.normal,
+                        },
+                    );
                 }
             }
         }

@@ -59,8 +59,15 @@ impl Motion {
             None => k.len() - 2,
         };
         let (a, b) = (&k[s], &k[s + 1]);
-        let w = if b.time > a.time { ((local - a.time) / (b.time - a.time)).clamp(0.0, 1.0) } else { 1.0 };
-        (a.position.lerp(b.position, w), a.rotation.slerp(b.rotation, w).normalize())
+        let w = if b.time > a.time {
+            ((local - a.time) / (b.time - a.time)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        (
+            a.position.lerp(b.position, w),
+            a.rotation.slerp(b.rotation, w).normalize(),
+        )
     }
 }
 
@@ -71,8 +78,16 @@ mod tests {
     fn back_and_forth() -> Motion {
         Motion {
             keyframes: vec![
-                Keyframe { time: 0.0, position: DVec3::new(-0.1, 0.0, 0.0), rotation: DQuat::IDENTITY },
-                Keyframe { time: 0.5, position: DVec3::new(0.1, 0.0, 0.0), rotation: DQuat::from_rotation_z(1.0) },
+                Keyframe {
+                    time: 0.0,
+                    position: DVec3::new(-0.1, 0.0, 0.0),
+                    rotation: DQuat::IDENTITY,
+                },
+                Keyframe {
+                    time: 0.5,
+                    position: DVec3::new(0.1, 0.0, 0.0),
+                    rotation: DQuat::from_rotation_z(1.0),
+                },
             ],
             repeat: Repeat::PingPong,
         }

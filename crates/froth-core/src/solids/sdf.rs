@@ -18,7 +18,11 @@ pub fn solid_box(p: DVec3, min: DVec3, max: DVec3) -> Distance {
     let outside = q.max(DVec3::ZERO);
     let ol = outside.length();
     if ol > 0.0 {
-        let n = DVec3::new(outside.x * d.x.signum(), outside.y * d.y.signum(), outside.z * d.z.signum()) / ol;
+        let n = DVec3::new(
+            outside.x * d.x.signum(),
+            outside.y * d.y.signum(),
+            outside.z * d.z.signum(),
+        ) / ol;
         Distance { phi: ol, normal: n }
     } else {
         // Inside: the nearest face.
@@ -50,7 +54,11 @@ pub fn revolved(p: DVec3, profile: &[[f64; 2]]) -> Distance {
         let e = [b[0] - a[0], b[1] - a[1]];
         let w = [q[0] - a[0], q[1] - a[1]];
         let ee = e[0] * e[0] + e[1] * e[1];
-        let t = if ee > 0.0 { ((w[0] * e[0] + w[1] * e[1]) / ee).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if ee > 0.0 {
+            ((w[0] * e[0] + w[1] * e[1]) / ee).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         let d = [w[0] - e[0] * t, w[1] - e[1] * t];
         let dd = d[0] * d[0] + d[1] * d[1];
         // A segment on the axis closes the polygon but is no surface of the solid.
@@ -69,9 +77,20 @@ pub fn revolved(p: DVec3, profile: &[[f64; 2]]) -> Distance {
     }
     let dist = best.sqrt();
     let sign = if inside { -1.0 } else { 1.0 };
-    let g = if dist > 1e-15 { [best_vec[0] / dist * sign, best_vec[1] / dist * sign] } else { [0.0, 1.0] };
-    let radial = if rho > 1e-12 { DVec3::new(p.x / rho, p.y / rho, 0.0) } else { DVec3::X };
-    Distance { phi: sign * dist, normal: (radial * g[0] + DVec3::Z * g[1]).normalize_or(DVec3::Z) }
+    let g = if dist > 1e-15 {
+        [best_vec[0] / dist * sign, best_vec[1] / dist * sign]
+    } else {
+        [0.0, 1.0]
+    };
+    let radial = if rho > 1e-12 {
+        DVec3::new(p.x / rho, p.y / rho, 0.0)
+    } else {
+        DVec3::X
+    };
+    Distance {
+        phi: sign * dist,
+        normal: (radial * g[0] + DVec3::Z * g[1]).normalize_or(DVec3::Z),
+    }
 }
 
 /// A signed distance field of a triangle mesh sampled on a grid, read by trilinear interpolation.
@@ -86,7 +105,12 @@ pub struct MeshSdf {
 impl MeshSdf {
     /// Samples the field at nodes `cell` apart over the mesh bounds widened by `margin`. The sign
     /// comes from the nearest triangle's orientation (outward counter-clockwise normals).
-    pub fn new(vertices: &[DVec3], triangles: &[[u32; 3]], cell: f64, margin: f64) -> Result<Self, String> {
+    pub fn new(
+        vertices: &[DVec3],
+        triangles: &[[u32; 3]],
+        cell: f64,
+        margin: f64,
+    ) -> Result<Self, String> {
         if triangles.is_empty() {
             return Err("the mesh has no triangles".into());
         }
@@ -118,7 +142,11 @@ impl MeshSdf {
                 let mut best = f64::INFINITY;
                 let mut sign = 1.0;
                 for t in triangles {
-                    let (a, b, c) = (vertices[t[0] as usize], vertices[t[1] as usize], vertices[t[2] as usize]);
+                    let (a, b, c) = (
+                        vertices[t[0] as usize],
+                        vertices[t[1] as usize],
+                        vertices[t[2] as usize],
+                    );
                     let cp = closest_point_triangle(p, a, b, c);
                     let d2 = (p - cp).length_squared();
                     if d2 < best - 1e-18 {
@@ -130,7 +158,12 @@ impl MeshSdf {
                 sign * best.sqrt()
             })
             .collect();
-        Ok(MeshSdf { origin: lo, cell, dims, values })
+        Ok(MeshSdf {
+            origin: lo,
+            cell,
+            dims,
+            values,
+        })
     }
 
     fn at(&self, i: usize, j: usize, k: usize) -> f64 {
@@ -163,7 +196,10 @@ impl MeshSdf {
             self.value(p + DVec3::Y * e) - self.value(p - DVec3::Y * e),
             self.value(p + DVec3::Z * e) - self.value(p - DVec3::Z * e),
         );
-        Distance { phi, normal: g.normalize_or(DVec3::Z) }
+        Distance {
+            phi,
+            normal: g.normalize_or(DVec3::Z),
+        }
     }
 }
 
@@ -230,11 +266,23 @@ mod tests {
 
     #[test]
     fn mesh_sdf_of_a_cube() {
-        let v: Vec<DVec3> = (0..8).map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)).collect();
+        let v: Vec<DVec3> = (0..8)
+            .map(|i| DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64))
+            .collect();
         // Outward-oriented faces of the unit cube.
         let t: Vec<[u32; 3]> = vec![
-            [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-            [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
         ];
         let s = MeshSdf::new(&v, &t, 0.05, 0.3).unwrap();
         let d = s.distance(DVec3::new(1.2, 0.5, 0.5));

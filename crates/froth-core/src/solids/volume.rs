@@ -83,7 +83,16 @@ impl VolumeTables {
             t_normal[k] = t_normal[k + 1] + 0.5 * (vals[k].1 + vals[k + 1].1) * step;
             t_tangent[k] = t_tangent[k + 1] + 0.5 * (vals[k].2 + vals[k + 1].2) * step;
         }
-        let mut t = VolumeTables { h, psi, area, t_normal, t_tangent, step, scale: 1.0, narrow: 1.0 };
+        let mut t = VolumeTables {
+            h,
+            psi,
+            area,
+            t_normal,
+            t_tangent,
+            step,
+            scale: 1.0,
+            narrow: 1.0,
+        };
         // The discrete half-lattice seen by a particle one radius from the wall.
         let r = 0.5 * spacing;
         let n = (h / spacing).ceil() as i64 + 1;
@@ -91,7 +100,11 @@ impl VolumeTables {
         for i in -n..=n {
             for j in -n..=n {
                 for k in 0..=n {
-                    let off = glam::DVec3::new(i as f64 * spacing, j as f64 * spacing, k as f64 * spacing);
+                    let off = glam::DVec3::new(
+                        i as f64 * spacing,
+                        j as f64 * spacing,
+                        k as f64 * spacing,
+                    );
                     sum += kernel.w(off.length());
                     // gradient at the particle of W(x_i - x_j), x_j = x_i + off
                     gz += kernel.grad(-off).z;
@@ -157,7 +170,10 @@ impl VolumeTables {
     pub fn friction(&self, phi: f64) -> (f64, f64) {
         let k = self.narrow;
         let f = self.scale * k * k;
-        (f * self.lookup(&self.t_normal, k * phi), f * self.lookup(&self.t_tangent, k * phi))
+        (
+            f * self.lookup(&self.t_normal, k * phi),
+            f * self.lookup(&self.t_tangent, k * phi),
+        )
     }
     /// Range of the walls' influence: the support of the narrowed kernel.
     pub fn support(&self) -> f64 {
@@ -176,16 +192,32 @@ mod tests {
         let t = VolumeTables::new(&k, 0.02, crate::liquid::lattice_volume(&k, 0.02));
         let raw = |phi: f64| t.psi(phi / t.narrow) / t.scale;
         assert!(raw(0.04).abs() < 1e-9);
-        assert!((raw(0.0) - 0.5).abs() < 2e-3, "half space at phi=0: {}", raw(0.0));
-        assert!((raw(-0.04) - 1.0).abs() < 3e-3, "full space: {}", raw(-0.04));
+        assert!(
+            (raw(0.0) - 0.5).abs() < 2e-3,
+            "half space at phi=0: {}",
+            raw(0.0)
+        );
+        assert!(
+            (raw(-0.04) - 1.0).abs() < 3e-3,
+            "full space: {}",
+            raw(-0.04)
+        );
         assert!(t.narrow >= 1.0 && t.narrow < 3.0, "narrowing {}", t.narrow);
         // Slope matches the derivative of Psi.
         let e = 1e-5;
         for &phi in &[-0.02, -0.005, 0.005, 0.012, 0.03] {
             let d = (t.psi(phi + e) - t.psi(phi - e)) / (2.0 * e);
-            assert!((d + t.slope(phi)).abs() < 1e-2 * t.slope(phi).max(1.0), "phi {phi}: {d} vs {}", t.slope(phi));
+            assert!(
+                (d + t.slope(phi)).abs() < 1e-2 * t.slope(phi).max(1.0),
+                "phi {phi}: {d} vs {}",
+                t.slope(phi)
+            );
         }
-        assert!(t.scale > 0.3 && t.scale < 3.0, "calibration amplitude {}", t.scale);
+        assert!(
+            t.scale > 0.3 && t.scale < 3.0,
+            "calibration amplitude {}",
+            t.scale
+        );
         let (n, tt) = t.friction(0.01);
         assert!(n < 0.0 && tt < 0.0);
     }
