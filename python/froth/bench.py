@@ -1,4 +1,6 @@
-"""``froth bench``: fluid particle-steps per second of froth beside SPlisHSPlasH.
+"""``froth bench``: fluid particle-steps per second of froth beside SPlisHSPlasH; with
+``--scene``, where the time of a whole scene goes, stage by stage (liquid, gas transfer,
+bubble pairs, bubble motion, bubble events).
 
 The setup is SPlisHSPlasH's own dam break: a 1 m cube of water in a corner of a 4 x 3 x 1.5 m
 closed tank (SPlisHSPlasH is y-up; froth is z-up, so froth's tank is 4 x 1.5 x 3 m), DFSPH
@@ -92,7 +94,46 @@ def run_froth(r: float, sim_time: float, threads: int) -> dict:
     }
 
 
+def run_scene(ref: str, preview: bool, until: float | None, threads: int, every: float) -> dict:
+    """Simulates a scene without writing frames; reports where the time goes, stage by stage,
+    and the liquid and bubble counts along the way."""
+    from froth.scenes_index import scene_path
+
+    path = scene_path(ref)
+    overrides = [("simulation.end_time", repr(float(until)))] if until else []
+    scene = _froth.load_scene(str(path), overrides, preview)
+    world = _froth.World(scene, threads)
+    t_end = scene.end_time
+    rows = []
+    t0 = time.perf_counter()
+    next_report = every
+    while world.time < t_end - 1e-12:
+        world.step(min(next_report, t_end) - world.time)
+        if world.time >= next_report - 1e-12 or world.time >= t_end - 1e-12:
+            row = {
+                "time": world.time,
+                "wall_s": time.perf_counter() - t0,
+                "steps": world.steps,
+                "n_liquid": world.n_liquid,
+                "n_bubbles": world.n_bubbles,
+                "bubble_substeps": world.bubble_substeps,
+                "timings": world.timings(),
+            }
+            rows.append(row)
+            t = row["timings"]
+            print(f"t={world.time:6.3f} s  wall {row['wall_s']:8.1f} s  steps {world.steps:6d}  liquid {world.n_liquid:7d}  "
+                  f"bubbles {world.n_bubbles:7d}  sub-steps {world.bubble_substeps:3d}  "
+                  + "  ".join(f"{k} {v:.1f}" for k, v in t.items()), flush=True)
+            next_report += every
+    return {"scene": ref, "preview": preview, "threads": threads, "rows": rows}
+
+
 def main(args) -> int:
+    if args.scene:
+        res = run_scene(args.scene, args.preview, args.until, args.threads, args.every)
+        if args.json:
+            Path(args.json).write_text(json.dumps(res, indent=2))
+        return 0
     sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
     results = []
     peer_error = None

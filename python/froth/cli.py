@@ -68,6 +68,10 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--repeats", type=_positive_int, default=1, help="alternating repeats per size")
     b.add_argument("--no-peer", action="store_true", help="do not run SPlisHSPlasH")
     b.add_argument("--json", help="also write the results to this JSON file")
+    b.add_argument("--scene", help="instead: profile this scene (name or file), stage by stage, no frames written")
+    b.add_argument("--preview", action="store_true", help="with --scene: the preview resolution")
+    b.add_argument("--until", type=_positive_float, help="with --scene: simulate until this time [s]")
+    b.add_argument("--every", type=_positive_float, default=0.5, help="with --scene: report every this many simulated seconds")
     return p
 
 

@@ -233,6 +233,13 @@ def run(
                 break
     if bar is not None:
         bar.close()
+    expected = world.gas_initial + world.gas_emitted
+    if expected > 0 and abs(world.gas_total - expected) > 1e-9 * expected:
+        print(
+            f"froth: warning: the gas budget is off by {abs(world.gas_total - expected) / expected:.2e} of the gas "
+            f"(gas_total {world.gas_total:.6e} m^3 against {expected:.6e} m^3 in and at the start)",
+            file=sys.stderr,
+        )
     if world.steps_over_tolerance:
         print(
             f"froth: warning: {world.steps_over_tolerance} of {world.steps} steps ended their density solve above "

@@ -616,9 +616,10 @@ impl World {
         let skin = (2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max)
             .max(bond_reach.min(2.0 * r_max));
         let (lo, hi) = (self.params.domain_min, self.params.domain_max);
-        let want_cell = (2.0 * r_max + skin)
-            .max((hi - lo).max_element() / 256.0)
-            .max(1e-5);
+        // At most about 2^18 cells over the domain: building the grid touches every cell.
+        let ext = hi - lo;
+        let coarsest = (ext.x * ext.y * ext.z / 262_144.0).cbrt();
+        let want_cell = (2.0 * r_max + skin).max(coarsest).max(1e-5);
         let rebuild = match &self.bubble_grid {
             None => true,
             Some(g) => g.cell_size() < want_cell || g.cell_size() > 2.0 * want_cell,
