@@ -519,7 +519,7 @@ impl World {
         // 9. bubbles
         if self.params.bubbles.is_some() {
             self.counters.timings.liquid += clock.elapsed().as_secs_f64();
-            self.bubble_stage(dt);
+            self.bubble_stage(dt)?;
             clock = std::time::Instant::now();
         }
         // 10. advect, move bodies, emit, remove
@@ -582,9 +582,9 @@ impl World {
     }
 
     /// Stage 9: everything the bubbles do in one step (see the module comment for the order).
-    fn bubble_stage(&mut self, dt: f64) {
+    fn bubble_stage(&mut self, dt: f64) -> Result<(), FrothError> {
         let Some(bp) = self.params.bubbles.as_ref() else {
-            return;
+            return Ok(());
         };
         let mut clock = std::time::Instant::now();
         let mut lap = |slot: &mut f64| {
@@ -625,10 +625,11 @@ impl World {
             Some(g) => g.cell_size() < want_cell || g.cell_size() > 2.0 * want_cell,
         };
         if rebuild {
-            self.bubble_grid = Grid::new(lo, hi, 1.2 * want_cell).ok();
+            let g = Grid::new(lo, hi, 1.2 * want_cell).map_err(|e| FrothError::Setup(format!("bubble grid: {}", e.0)))?;
+            self.bubble_grid = Some(g);
         }
         let Some(bgrid) = self.bubble_grid.as_mut() else {
-            return;
+            return Ok(());
         };
         if !self.bubbles.is_empty() {
             bgrid.build(&self.bubbles.x);
@@ -895,6 +896,7 @@ impl World {
             self.next_bubble_id += 1;
         }
         lap(&mut self.counters.timings.bubble_events);
+        Ok(())
     }
 
     /// Adds a bubble (scripted scenes and tests); its gas counts as brought in by an emitter.
