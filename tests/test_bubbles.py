@@ -99,7 +99,7 @@ def test_api_exposes_bubbles(write_scene):
     assert abs(w.gas_total - (w.gas_initial + w.gas_emitted)) <= 1e-9 * w.gas_total
     with pytest.raises(ValueError, match="radius"):
         w.add_bubble([0.03, 0.03, 0.03], -1.0)
-    assert set(w.timings()) == {"liquid", "gas_transfer", "bubble_pairs", "bubble_motion", "bubble_events"}
+    assert set(w.timings()) == {"liquid", "gas_transfer", "bubble_pairs", "bubble_motion", "bubble_events", "bubble_grid_builds"}
 
 
 @pytest.mark.parametrize(

@@ -74,6 +74,8 @@ pub struct Counters {
     pub bubbles_escaped: u64,
     /// Bubble sub-steps of the last step.
     pub bubble_substeps: usize,
+    /// Times the bubble grid was made anew (it follows the bubbles' bounding box).
+    pub bubble_grid_builds: u64,
     /// Wall-clock seconds spent per stage so far.
     pub timings: Timings,
 }
@@ -120,7 +122,8 @@ pub struct World {
     pub sites: Sites,
     /// Dry-foam bonds that held at the end of the last step (sorted id pairs).
     pub bonds: Vec<(u64, u64)>,
-    bubble_grid: Option<Grid>,
+    /// The bubbles' grid and the box it covers.
+    bubble_grid: Option<(Grid, DVec3, DVec3)>,
     bubble_pairs: Pairs,
     /// Liquid neighbours of the gas consumers (sites, bubbles) this step.
     consumer_nb: NeighborList,
@@ -613,22 +616,44 @@ impl World {
         } else {
             0.0
         };
-        let skin = (2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max)
-            .max(bond_reach.min(2.0 * r_max));
+        let skin = 2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max;
+        let bond_reach = bond_reach.min(2.0 * r_max);
         let (lo, hi) = (self.params.domain_min, self.params.domain_max);
-        // At most about 2^18 cells over the domain: building the grid touches every cell.
-        let ext = hi - lo;
-        let coarsest = (ext.x * ext.y * ext.z / 262_144.0).cbrt();
-        let want_cell = (2.0 * r_max + skin).max(coarsest).max(1e-5);
+        // The bubble grid covers the bubbles' bounding box with a margin (not the whole
+        // domain), with at most about 2^18 cells: building it touches every cell. It is made
+        // again when a bubble leaves it or its cells are too small or needlessly large.
+        let (mut b_lo, mut b_hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for x in &self.bubbles.x {
+            b_lo = b_lo.min(*x);
+            b_hi = b_hi.max(*x);
+        }
+        let need = 2.0 * r_max + skin.max(bond_reach);
         let rebuild = match &self.bubble_grid {
             None => true,
-            Some(g) => g.cell_size() < want_cell || g.cell_size() > 2.0 * want_cell,
+            Some(_) if self.bubbles.is_empty() => false,
+            Some((g, g_lo, g_hi)) => {
+                g.cell_size() < need
+                    || (g.cell_size() > 3.0 * need && g.n_cells() >= 200_000)
+                    || b_lo.cmplt(*g_lo).any()
+                    || b_hi.cmpgt(*g_hi).any()
+            }
         };
         if rebuild {
-            let g = Grid::new(lo, hi, 1.2 * want_cell).map_err(|e| FrothError::Setup(format!("bubble grid: {}", e.0)))?;
-            self.bubble_grid = Some(g);
+            let (g_lo, g_hi) = if self.bubbles.is_empty() {
+                (lo, hi)
+            } else {
+                let pad = ((b_hi - b_lo) * 0.25).max(DVec3::splat(4.0 * need));
+                ((b_lo - pad).max(lo), (b_hi + pad).min(hi))
+            };
+            let e = (g_hi - g_lo).max(DVec3::splat(1e-6));
+            let coarsest = (e.x * e.y * e.z / 262_144.0).cbrt();
+            let cell = (1.5 * need).max(coarsest).max(1e-5);
+            self.counters.bubble_grid_builds += 1;
+            let g = Grid::new(g_lo, g_hi, cell)
+                .map_err(|e| FrothError::Setup(format!("bubble grid: {}", e.0)))?;
+            self.bubble_grid = Some((g, g_lo, g_hi));
         }
-        let Some(bgrid) = self.bubble_grid.as_mut() else {
+        let Some((bgrid, _, _)) = self.bubble_grid.as_mut() else {
             return Ok(());
         };
         if !self.bubbles.is_empty() {
@@ -791,7 +816,7 @@ impl World {
         // Pairs, bonds, wall bonds.
         let radius: Vec<f64> = self.bubbles.gas.par_iter().map(|&g| radius_of(g)).collect();
         if n > 0 {
-            let bgrid = self.bubble_grid.as_ref().expect("built above");
+            let (bgrid, _, _) = self.bubble_grid.as_ref().expect("built above");
             contacts::build(
                 &mut self.bubble_pairs,
                 bgrid,
@@ -801,6 +826,7 @@ impl World {
                 &self.bubbles.id,
                 &self.bonds,
                 skin,
+                bond_reach,
             );
             let (x, dry) = (&self.bubbles.x, &self.bubbles.dry);
             let cohere = bp.wall_cohesion;

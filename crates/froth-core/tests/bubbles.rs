@@ -275,6 +275,7 @@ fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
                 &b.id,
                 &bonds,
                 2.0 * r,
+                2.0 * r,
             );
             let ext: Vec<DVec3> = (0..b.len())
                 .map(|i| load(i, t) * (t / 0.02).min(1.0))

@@ -339,6 +339,10 @@ impl World {
             ("bubble_pairs", t.bubble_pairs),
             ("bubble_motion", t.bubble_motion),
             ("bubble_events", t.bubble_events),
+            (
+                "bubble_grid_builds",
+                self.inner.counters.bubble_grid_builds as f64,
+            ),
         ]
         .into_iter()
         .collect()

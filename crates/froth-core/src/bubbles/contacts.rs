@@ -37,9 +37,10 @@ fn key(a: u64, b: u64) -> (u64, u64) {
     }
 }
 
-/// Builds the pairs whose gap |x_i - x_j| - r_i - r_j is below `skin`, from `grid` (built on
-/// `x`, cell size at least 2 max(r) + skin). A pair is bonded when both bubbles are dry and
-/// they touch now or were bonded before (`bonds`, sorted).
+/// Builds the pairs whose gap |x_i - x_j| - r_i - r_j is below `skin`, and the bonded pairs
+/// whose gap is below `bond_reach`, from `grid` (built on `x`, cell size at least
+/// 2 max(r) + max(skin, bond_reach)). A pair is bonded when both bubbles are dry and they touch
+/// now or were bonded before (`bonds`, sorted).
 pub fn build(
     out: &mut Pairs,
     grid: &Grid,
@@ -49,16 +50,23 @@ pub fn build(
     id: &[u64],
     bonds: &[(u64, u64)],
     skin: f64,
+    bond_reach: f64,
 ) {
     let n = x.len();
     let reach = grid.cell_size();
+    // A pair enters if its surfaces can meet within the step (gap < skin), or if it is bonded
+    // and its bond has not yet stretched to breaking (gap < bond_reach).
     let visit = |i: usize, f: &mut dyn FnMut(usize, bool)| {
         grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
             let gap = d.length() - r[i] - r[j];
-            if gap < skin {
-                let bonded = dry[i]
-                    && dry[j]
-                    && (gap <= 0.0 || bonds.binary_search(&key(id[i], id[j])).is_ok());
+            if gap >= skin.max(bond_reach) {
+                return;
+            }
+            let both_dry = dry[i] && dry[j];
+            let bonded = both_dry
+                && (gap <= 0.0
+                    || (gap < bond_reach && bonds.binary_search(&key(id[i], id[j])).is_ok()));
+            if gap < skin || bonded {
                 f(j, bonded);
             }
         });
