@@ -161,6 +161,9 @@ struct Step<'a> {
     mass: &'a [f64],
     /// Bubbles that may touch a wall during this step (the others skip the wall search).
     near_wall: &'a [bool],
+    /// Per pair entry: collision and cohesion stiffness, collision and cohesion damping (fixed
+    /// over the step: radii and masses do not change within it).
+    springs: &'a [[f64; 4]],
     strength: f64,
     zeta: f64,
     external: Option<&'a [DVec3]>,
@@ -198,25 +201,15 @@ impl Step<'_> {
                         let nrm = d / dist;
                         let overlap = radius[i] + radius[j] - dist;
                         let vn = (v[i] - v[j]).dot(nrm);
-                        let m = collision::pair_mass(mass[i], mass[j]);
-                        let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
-                        let nf = collision::normal_force(
-                            overlap,
-                            vn,
-                            kc,
-                            kh,
-                            collision::damping(kc, m, zeta),
-                            collision::damping(kh, m, zeta),
-                            pr.bonded[k],
-                            strength,
-                        );
+                        let [kc, kh, cc, ch] = self.springs[k];
+                        let nf = collision::normal_force(overlap, vn, kc, kh, cc, ch, pr.bonded[k], strength);
                         sum += nrm * nf.force;
                         if pr.bonded[k] && nf.bond_holds {
                             // Bonded dry foam resists shear through its films: a tangential dashpot
                             // with the normal damping constant (wet contacts have none, as the
                             // paper says: the liquid between them lubricates).
                             let vt = (v[i] - v[j]) - nrm * vn;
-                            sum -= vt * collision::damping(kh, m, zeta);
+                            sum -= vt * ch;
                         }
                     }
                     let mut bond_kept = false;
@@ -351,6 +344,15 @@ pub fn advance(
             })
             .collect(),
     };
+    let springs: Vec<[f64; 4]> = (0..pairs.j.len())
+        .into_par_iter()
+        .map(|k| {
+            let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
+            let m = collision::pair_mass(mass[i], mass[j]);
+            let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
+            [kc, kh, collision::damping(kc, m, zeta), collision::damping(kh, m, zeta)]
+        })
+        .collect();
     let ctx = Step {
         radius,
         solids,
@@ -358,6 +360,7 @@ pub fn advance(
         model,
         mass: &mass,
         near_wall: &near_wall,
+        springs: &springs,
         strength,
         zeta,
         external,
