@@ -587,3 +587,38 @@ fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
     eprintln!("{checked} bubbles released by the moving block; it travelled 6 cm");
     assert!(checked > 50, "too few bubbles from the block: {checked}");
 }
+
+/// Hindered drag (Richardson & Zaki): a dense cloud of bubbles rises slower with the option on,
+/// by the factor the correlation gives at its gas fraction; off, it changes nothing.
+#[test]
+fn hindered_drag_slows_a_dense_cloud() {
+    let rise = |exponent: f64| -> (f64, f64) {
+        let mut b = BubbleParams::default();
+        b.nucleation.site_density = 0.0;
+        b.growth = false;
+        b.hindered_exponent = exponent;
+        let tank = DVec3::new(0.05, 0.05, 0.12);
+        let mut p = world(Some((DVec3::new(0.05, 0.05, 0.11), 0.0)), tank, b, 2);
+        p.liquid.gas_diffusivity = 0.0;
+        let mut w = World::new(p).unwrap();
+        let r = 1e-3;
+        // 6 x 6 x 6 bubbles 3.3 mm apart (not touching): gas fraction about 0.11 inside.
+        for k in 0..216 {
+            let (i, j, l) = (k % 6, (k / 6) % 6, k / 36);
+            let x = DVec3::new(0.017 + 0.0033 * i as f64, 0.017 + 0.0033 * j as f64, 0.02 + 0.0033 * l as f64);
+            w.add_bubble(x, DVec3::ZERO, r, false);
+        }
+        run_to(&mut w, 0.1);
+        let n = w.bubbles.len() as f64;
+        let vz = w.bubbles.v.iter().map(|v| v.z).sum::<f64>() / n;
+        let alpha = 216.0 * volume_of(r) / (6.0 * 0.0033f64).powi(3);
+        (vz, alpha)
+    };
+    let (free, alpha) = rise(0.0);
+    let (hindered, _) = rise(2.39);
+    // Quadratic drag: u ~ 1 / sqrt(drag factor), factor (1 - alpha)^(1 - n).
+    let expected = (1.0 - alpha).powf(1.39 / 2.0);
+    eprintln!("cloud rise: free {free:.4} m/s, hindered {hindered:.4} m/s, ratio {:.3} (about {expected:.3} at alpha {alpha:.3})", hindered / free);
+    assert!(hindered < free, "hindered drag did not slow the cloud");
+    assert!((hindered / free - expected).abs() < 0.05, "ratio {} vs {expected}", hindered / free);
+}
