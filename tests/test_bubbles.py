@@ -121,3 +121,35 @@ def test_bad_bubble_input_is_reported_clearly(write_scene, edit, field, words):
     assert rc == 2, (out, err)
     assert str(scene) in err and field in err and words in err, err
     assert "Traceback" not in err
+
+
+def test_plot_draws_the_figures_of_a_run(tmp_path, write_scene):
+    scene = write_scene(BOX.replace("end_time = 0.4", "end_time = 0.2"))
+    out = tmp_path / "run"
+    rc, _, err = froth_cmd("run", scene, "--out", out, "--quiet")
+    assert rc == 0, err
+    rc, stdout, err = froth_cmd("plot", out, "--times", "0.1,0.2")
+    assert rc == 0, err
+    names = {"bubble_counts.png", "gas_budget.png", "head.png", "bubble_sizes.png", "summary.png"}
+    assert {p.name for p in (out / "plots").iterdir()} == names
+    import matplotlib.image as mpimg
+
+    for n in names:
+        img = mpimg.imread(out / "plots" / n)
+        # Drawn: many distinct colours, not a blank canvas.
+        assert img.ndim == 3 and img.shape[0] > 300 and len(set(map(tuple, img.reshape(-1, img.shape[2])[::97].tolist()))) > 20, n
+    # A directory that is not a run: a clear message, exit 2.
+    rc, _, err = froth_cmd("plot", tmp_path)
+    assert rc == 2 and "no stats.csv" in err and "Traceback" not in err, err
+
+
+def test_pool_level_ignores_the_stream():
+    import numpy as np
+
+    from froth.plot import pool_level
+
+    rng = np.random.default_rng(0)
+    pool = rng.uniform(0.0, 0.10, 20000)  # a 10 cm pool
+    stream = rng.uniform(0.10, 0.25, 300)  # a thin stream above it
+    level = pool_level(np.concatenate([pool, stream]), 0.005)
+    assert abs(level - 0.10) <= 0.005, level

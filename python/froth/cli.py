@@ -56,6 +56,10 @@ def parser() -> argparse.ArgumentParser:
 
     sub.add_parser("scenes", help="list the shipped scenes")
 
+    pl = sub.add_parser("plot", help="draw a run's bubble counts, gas budget, head, liquid level and bubble sizes")
+    pl.add_argument("run_dir", help="a run directory written by `froth run`")
+    pl.add_argument("--times", help="times [s] of the bubble-size distributions, comma separated (default: four over the run)")
+
     c = sub.add_parser("check", help="check a scene file and print every problem")
     c.add_argument("scene")
     c.add_argument("--preview", action="store_true")
@@ -92,6 +96,23 @@ def main(argv: list[str] | None = None) -> int:
             path = scene_path(args.scene)
             sc = _froth.load_scene(str(path), args.sets, args.preview)
             print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s)")
+            return 0
+        if args.command == "plot":
+            from froth.plot import PlotError, plot
+
+            times = None
+            if args.times:
+                try:
+                    times = [float(x) for x in args.times.split(",") if x.strip()]
+                except ValueError:
+                    print(f"froth: --times '{args.times}': not a list of numbers of seconds", file=sys.stderr)
+                    return EXIT_SCENE
+            try:
+                for p in plot(args.run_dir, times):
+                    print(p)
+            except PlotError as e:
+                print(f"froth: {e}", file=sys.stderr)
+                return EXIT_SCENE
             return 0
         if args.command == "run":
             from froth.run import run
