@@ -605,7 +605,11 @@ fn hindered_drag_slows_a_dense_cloud() {
         // 6 x 6 x 6 bubbles 3.3 mm apart (not touching): gas fraction about 0.11 inside.
         for k in 0..216 {
             let (i, j, l) = (k % 6, (k / 6) % 6, k / 36);
-            let x = DVec3::new(0.017 + 0.0033 * i as f64, 0.017 + 0.0033 * j as f64, 0.02 + 0.0033 * l as f64);
+            let x = DVec3::new(
+                0.017 + 0.0033 * i as f64,
+                0.017 + 0.0033 * j as f64,
+                0.02 + 0.0033 * l as f64,
+            );
             w.add_bubble(x, DVec3::ZERO, r, false);
         }
         run_to(&mut w, 0.1);
@@ -620,5 +624,9 @@ fn hindered_drag_slows_a_dense_cloud() {
     let expected = (1.0 - alpha).powf(1.39 / 2.0);
     eprintln!("cloud rise: free {free:.4} m/s, hindered {hindered:.4} m/s, ratio {:.3} (about {expected:.3} at alpha {alpha:.3})", hindered / free);
     assert!(hindered < free, "hindered drag did not slow the cloud");
-    assert!((hindered / free - expected).abs() < 0.05, "ratio {} vs {expected}", hindered / free);
+    assert!(
+        (hindered / free - expected).abs() < 0.05,
+        "ratio {} vs {expected}",
+        hindered / free
+    );
 }

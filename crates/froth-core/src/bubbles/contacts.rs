@@ -54,67 +54,50 @@ pub fn build(
 ) {
     let n = x.len();
     let reach = grid.cell_size();
+    // Each bubble's bonded partners: both directions of every bond, sorted by id, so a bubble
+    // finds its partners with one search and checks a candidate against a handful of ids.
+    let mut adjacency: Vec<(u64, u64)> =
+        bonds.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
+    adjacency.par_sort_unstable();
     // A pair enters if its surfaces can meet within the step (gap < skin), or if it is bonded
-    // and its bond has not yet stretched to breaking (gap < bond_reach).
-    let visit = |i: usize, f: &mut dyn FnMut(usize, bool)| {
-        grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
-            let gap = d.length() - r[i] - r[j];
-            if gap >= skin.max(bond_reach) {
-                return;
-            }
-            let both_dry = dry[i] && dry[j];
-            let bonded = both_dry
-                && (gap <= 0.0
-                    || (gap < bond_reach && bonds.binary_search(&key(id[i], id[j])).is_ok()));
-            if gap < skin || bonded {
-                f(j, bonded);
-            }
-        });
-    };
-    let counts: Vec<u32> = (0..n)
+    // and its bond has not yet stretched to breaking (gap < bond_reach). One pass, a row per
+    // bubble, concatenated in bubble order.
+    let rows: Vec<Vec<(u32, bool)>> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let mut c = 0;
-            visit(i, &mut |_, _| c += 1);
-            c
+            let lo = adjacency.partition_point(|p| p.0 < id[i]);
+            let hi = lo + adjacency[lo..].partition_point(|p| p.0 == id[i]);
+            let partners = &adjacency[lo..hi];
+            let mut row = Vec::new();
+            grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
+                let gap = d.length() - r[i] - r[j];
+                if gap >= skin.max(bond_reach) {
+                    return;
+                }
+                let bonded = dry[i]
+                    && dry[j]
+                    && (gap <= 0.0 || (gap < bond_reach && partners.iter().any(|p| p.1 == id[j])));
+                if gap < skin || bonded {
+                    row.push((j as u32, bonded));
+                }
+            });
+            row
         })
         .collect();
     out.start.clear();
+    out.start.reserve(n + 1);
     out.start.push(0);
-    let mut acc = 0u32;
-    for c in &counts {
-        acc += c;
-        out.start.push(acc);
-    }
-    let total = acc as usize;
-    out.j.resize(total, 0);
-    out.row.resize(total, 0);
-    out.bonded.resize(total, false);
-    let rows: Vec<(usize, &mut [u32], &mut [u32], &mut [bool])> = {
-        let mut v = Vec::with_capacity(n);
-        let (mut js, mut rs, mut bs): (&mut [u32], &mut [u32], &mut [bool]) =
-            (&mut out.j, &mut out.row, &mut out.bonded);
-        for (i, &c) in counts.iter().enumerate() {
-            let c = c as usize;
-            let (a, ta) = std::mem::take(&mut js).split_at_mut(c);
-            let (b, tb) = std::mem::take(&mut rs).split_at_mut(c);
-            let (e, te) = std::mem::take(&mut bs).split_at_mut(c);
-            v.push((i, a, b, e));
-            js = ta;
-            rs = tb;
-            bs = te;
+    out.j.clear();
+    out.row.clear();
+    out.bonded.clear();
+    for (i, row) in rows.iter().enumerate() {
+        for &(j, b) in row {
+            out.j.push(j);
+            out.row.push(i as u32);
+            out.bonded.push(b);
         }
-        v
-    };
-    rows.into_par_iter().for_each(|(i, js, rs, bs)| {
-        let mut k = 0;
-        visit(i, &mut |j, b| {
-            js[k] = j as u32;
-            rs[k] = i as u32;
-            bs[k] = b;
-            k += 1;
-        });
-    });
+        out.start.push(out.j.len() as u32);
+    }
 }
 
 /// The bonds that hold after a step: bonded entries whose bubbles are both still dry.

@@ -202,7 +202,16 @@ impl Step<'_> {
                         let overlap = radius[i] + radius[j] - dist;
                         let vn = (v[i] - v[j]).dot(nrm);
                         let [kc, kh, cc, ch] = self.springs[k];
-                        let nf = collision::normal_force(overlap, vn, kc, kh, cc, ch, pr.bonded[k], strength);
+                        let nf = collision::normal_force(
+                            overlap,
+                            vn,
+                            kc,
+                            kh,
+                            cc,
+                            ch,
+                            pr.bonded[k],
+                            strength,
+                        );
                         sum += nrm * nf.force;
                         if pr.bonded[k] && nf.bond_holds {
                             // Bonded dry foam resists shear through its films: a tangential dashpot
@@ -350,7 +359,12 @@ pub fn advance(
             let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
             let m = collision::pair_mass(mass[i], mass[j]);
             let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
-            [kc, kh, collision::damping(kc, m, zeta), collision::damping(kh, m, zeta)]
+            [
+                kc,
+                kh,
+                collision::damping(kc, m, zeta),
+                collision::damping(kh, m, zeta),
+            ]
         })
         .collect();
     let ctx = Step {
