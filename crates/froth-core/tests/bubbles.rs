@@ -630,3 +630,34 @@ fn hindered_drag_slows_a_dense_cloud() {
         hindered / free
     );
 }
+
+/// A bubble thrown into a tank's floor-wall corner at 45 degrees touches both walls at once and
+/// leaves with e times its speed along both normals (a contact with each face, not only with
+/// the nearest).
+#[test]
+fn corner_collision_reflects_both_components_with_the_restitution() {
+    let mut b = frictionless();
+    b.restitution = 0.5;
+    let mut p = world(None, DVec3::new(0.05, 0.05, 0.05), b, 2);
+    p.gravity = DVec3::ZERO;
+    let mut w = World::new(p).unwrap();
+    let r = 1e-3;
+    let v0 = 0.05;
+    w.add_bubble(
+        DVec3::new(0.003, 0.025, 0.003),
+        DVec3::new(-v0, 0.0, -v0),
+        r,
+        true,
+    );
+    run_to(&mut w, 0.2);
+    let v = w.bubbles.v[0];
+    eprintln!(
+        "corner bounce: v = {v:?} (set e = 0.5: {:.3}, {:.3})",
+        v.x / v0,
+        v.z / v0
+    );
+    assert!(
+        (v.x / v0 / 0.5 - 1.0).abs() < 0.03 && (v.z / v0 / 0.5 - 1.0).abs() < 0.03,
+        "{v:?}"
+    );
+}

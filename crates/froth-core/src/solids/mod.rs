@@ -132,6 +132,39 @@ impl Primitive {
         }
     }
 
+    /// Calls `f` for each face of the primitive within `reach` of `p` (body frame): a tank's
+    /// slabs one by one and a glass's profile faces (`sdf::revolved_faces`), so a bubble in a
+    /// corner touches both walls; a box or a mesh reports its nearest point.
+    fn faces_near(&self, p: DVec3, reach: f64, mut f: impl FnMut(Distance)) {
+        match self {
+            Primitive::Container { slabs, .. } => {
+                let inside = slabs
+                    .iter()
+                    .any(|(a, b)| sdf::solid_box(p, *a, *b).phi < 0.0);
+                if inside {
+                    let d = self.distance(p);
+                    if d.phi < reach {
+                        f(d);
+                    }
+                    return;
+                }
+                for (a, b) in slabs {
+                    let d = sdf::solid_box(p, *a, *b);
+                    if d.phi < reach {
+                        f(d);
+                    }
+                }
+            }
+            Primitive::Revolved { profile } => sdf::revolved_faces(p, profile, reach, f),
+            _ => {
+                let d = self.distance(p);
+                if d.phi < reach {
+                    f(d);
+                }
+            }
+        }
+    }
+
     /// Uncalibrated boundary volume and its gradient (body frame): exact for boxes and tanks,
     /// the half-space form of the signed distance for the other shapes.
     fn volume(
@@ -416,10 +449,9 @@ impl Solids {
                 continue;
             }
             for p in &b.primitives {
-                let d = p.distance(xl);
-                if d.phi < reach {
-                    f(k, d.phi, b.pose.1 * d.normal, b.velocity_at(x));
-                }
+                p.faces_near(xl, reach, |d| {
+                    f(k, d.phi, b.pose.1 * d.normal, b.velocity_at(x))
+                });
             }
         }
     }

@@ -93,6 +93,74 @@ pub fn revolved(p: DVec3, profile: &[[f64; 2]]) -> Distance {
     }
 }
 
+/// The faces of a revolved solid within `reach` of `p` (outside the solid): every profile
+/// segment whose nearest point to `p` lies inside the segment, and the nearest point overall
+/// (which may be a vertex). So a point in a concave corner (the inside bottom of a glass) sees
+/// both faces, and one at a convex corner (a rim) sees the corner once. Inside the solid only
+/// the nearest face is reported.
+pub fn revolved_faces(p: DVec3, profile: &[[f64; 2]], reach: f64, mut f: impl FnMut(Distance)) {
+    let nearest = revolved(p, profile);
+    if nearest.phi >= reach {
+        return;
+    }
+    if nearest.phi <= 0.0 {
+        f(nearest);
+        return;
+    }
+    let rho = (p.x * p.x + p.y * p.y).sqrt();
+    let q = [rho, p.z];
+    let radial = if rho > 1e-12 {
+        DVec3::new(p.x / rho, p.y / rho, 0.0)
+    } else {
+        DVec3::X
+    };
+    let n = profile.len();
+    // Orientation of the profile polygon: a face counts only if `p` lies on its outer side
+    // (a point inside a cup must not see the underside of the cup's floor through it).
+    let area2: f64 = (0..n)
+        .map(|k| {
+            let (a, b) = (profile[k], profile[(k + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum();
+    let orient = if area2 >= 0.0 { 1.0 } else { -1.0 };
+    let mut nearest_reported = false;
+    for k in 0..n {
+        let a = profile[k];
+        let b = profile[(k + 1) % n];
+        if a[0].abs() < 1e-12 && b[0].abs() < 1e-12 {
+            continue;
+        }
+        let e = [b[0] - a[0], b[1] - a[1]];
+        let w = [q[0] - a[0], q[1] - a[1]];
+        let ee = e[0] * e[0] + e[1] * e[1];
+        let t = if ee > 0.0 {
+            (w[0] * e[0] + w[1] * e[1]) / ee
+        } else {
+            0.0
+        };
+        if !(t > 0.0 && t < 1.0) {
+            continue;
+        }
+        let d = [w[0] - e[0] * t, w[1] - e[1] * t];
+        let outward = [orient * e[1], -orient * e[0]];
+        if outward[0] * d[0] + outward[1] * d[1] <= 0.0 {
+            continue;
+        }
+        let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if dist < reach && dist > 1e-15 {
+            nearest_reported |= (dist - nearest.phi).abs() <= 1e-12 * (1.0 + dist);
+            f(Distance {
+                phi: dist,
+                normal: (radial * (d[0] / dist) + DVec3::Z * (d[1] / dist)).normalize_or(DVec3::Z),
+            });
+        }
+    }
+    if !nearest_reported {
+        f(nearest);
+    }
+}
+
 /// A signed distance field of a triangle mesh sampled on a grid, read by trilinear interpolation.
 #[derive(Clone, Debug)]
 pub struct MeshSdf {
@@ -262,6 +330,38 @@ mod tests {
         assert!((d.normal - DVec3::new(0.0, -1.0, 0.0)).length() < 1e-9);
         let d = revolved(DVec3::new(1.5, 0.0, 0.5), &prof);
         assert!((d.phi + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn revolved_faces_see_both_walls_of_a_concave_corner_and_a_convex_corner_once() {
+        // A cup: floor 0..0.1 thick up to radius 1, wall from radius 1 to 1.1, height 0..2.
+        let prof = [
+            [0.0, 0.0],
+            [1.1, 0.0],
+            [1.1, 2.0],
+            [1.0, 2.0],
+            [1.0, 0.1],
+            [0.0, 0.1],
+        ];
+        // Inside the cup, 0.05 above the floor and 0.05 from the wall: two faces.
+        let mut faces = Vec::new();
+        revolved_faces(DVec3::new(0.95, 0.0, 0.15), &prof, 0.2, |d| faces.push(d));
+        assert_eq!(faces.len(), 2, "{faces:?}");
+        assert!(faces
+            .iter()
+            .any(|d| (d.normal - DVec3::Z).length() < 1e-9 && (d.phi - 0.05).abs() < 1e-12));
+        assert!(faces
+            .iter()
+            .any(|d| (d.normal + DVec3::X).length() < 1e-9 && (d.phi - 0.05).abs() < 1e-12));
+        // Above the rim's outer corner, off both faces' ranges: the corner once.
+        let mut faces = Vec::new();
+        revolved_faces(DVec3::new(1.15, 0.0, 2.05), &prof, 0.2, |d| faces.push(d));
+        assert_eq!(faces.len(), 1, "{faces:?}");
+        assert!((faces[0].phi - 0.05 * 2f64.sqrt()).abs() < 1e-12);
+        // Far away: nothing.
+        revolved_faces(DVec3::new(0.5, 0.0, 1.0), &prof, 0.2, |_| {
+            panic!("no face is within reach")
+        });
     }
 
     #[test]
