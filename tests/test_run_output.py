@@ -54,3 +54,31 @@ def test_scenes_lists_shipped():
     assert rc == 0
     for name in ["ale", "dambreak", "hydrostatic", "tank"]:
         assert name in out
+
+
+import pytest
+
+SHIPPED = ["ale", "dambreak", "hydrostatic", "stout", "tank"]
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_every_shipped_scene_checks(name):
+    for extra in ([], ["--preview"]):
+        rc, out, err = froth_cmd("check", name, *extra)
+        assert rc == 0 and "ok" in out, (name, extra, err)
+
+
+def test_stout_preview_runs_and_nucleates(tmp_path):
+    import csv
+
+    out = tmp_path / "stout"
+    rc, _, err = froth_cmd("run", "stout", "--preview", "--until", "0.4", "--out", out, "--quiet")
+    assert rc == 0, err
+    last = list(csv.DictReader(open(out / "stats.csv")))[-1]
+    assert int(last["n_nucleated"]) > 0 and float(last["gas_in_bubbles"]) > 0, last
+    # Its bubbles nucleate at radii of 0.25-0.35 mm (the ale's: 0.4-0.5 mm) and grow from there.
+    from froth.plot import read_ply
+
+    frame = int(last["frame"])
+    r = read_ply(out / f"bubbles_{frame:05d}.ply")["radius"]
+    assert 0.25e-3 * (1 - 1e-6) <= r.min() < 0.35e-3, r.min()
