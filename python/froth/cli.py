@@ -56,6 +56,12 @@ def parser() -> argparse.ArgumentParser:
 
     sub.add_parser("scenes", help="list the shipped scenes")
 
+    sf = sub.add_parser("surface", help="reconstruct the liquid's surface mesh of every frame (splashsurf)")
+    sf.add_argument("run_dir", help="a run directory written by `froth run`")
+    sf.add_argument("--frames", help="A:B (inclusive) or one frame number; default: all")
+    sf.add_argument("--force", action="store_true", help="redo frames that already have a surface")
+    sf.add_argument("--quiet", action="store_true", help="no progress bar")
+
     pl = sub.add_parser("plot", help="draw a run's bubble counts, gas budget, head, liquid level and bubble sizes")
     pl.add_argument("run_dir", help="a run directory written by `froth run`")
     pl.add_argument("--times", help="times [s] of the bubble-size distributions, comma separated (default: four over the run)")
@@ -96,6 +102,16 @@ def main(argv: list[str] | None = None) -> int:
             path = scene_path(args.scene)
             sc = _froth.load_scene(str(path), args.sets, args.preview)
             print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s)")
+            return 0
+        if args.command == "surface":
+            from froth.surface import SurfaceError, surfaces
+
+            try:
+                done = surfaces(args.run_dir, args.frames, args.force, progress=not args.quiet)
+            except SurfaceError as e:
+                print(f"froth: {e}", file=sys.stderr)
+                return EXIT_SCENE
+            print(f"froth: {len(done)} surface meshes written to {args.run_dir}")
             return 0
         if args.command == "plot":
             from froth.plot import PlotError, plot

@@ -1,0 +1,157 @@
+"""``froth surface RUN_DIR``: the liquid's surface, reconstructed per frame with splashsurf.
+
+For each liquid frame ``liquid_NNNNN.ply`` of a run this writes ``surface_NNNNN.ply``, a
+triangle mesh of the liquid's free surface with vertex normals, by splashsurf's
+reconstruction pipeline (pysplashsurf): an SPH colour field of the particles, marching cubes,
+then weighted Laplacian smoothing of the mesh and of its normals. Resolution follows the
+particles: the kernel's smoothing length is 2 particle radii and the marching-cubes cell half
+a radius (pysplashsurf takes both as multiples of the particle radius), the iso-value 0.6.
+Frames already reconstructed are skipped unless ``force``; each file is written to a temporary
+name and renamed, so an interrupted run leaves no half mesh.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from froth.plot import PlotError, read_ply
+
+SMOOTHING_LENGTH = 2.0  # particle radii
+CUBE_SIZE = 0.5  # particle radii
+ISO_VALUE = 0.6
+MESH_SMOOTHING_ITERS = 15
+NORMALS_SMOOTHING_ITERS = 10
+
+
+class SurfaceError(PlotError):
+    """A run directory whose surfaces cannot be made (the message says why)."""
+
+
+def reconstruct(x: np.ndarray, particle_radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Surface mesh of particles `x` (n, 3) of radius `particle_radius` [m]: vertices (m, 3),
+    triangles (k, 3) and unit vertex normals (m, 3). No particles, no triangles."""
+    import pysplashsurf
+
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    if len(x) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), np.zeros((0, 3))
+    mesh_with_data, _ = pysplashsurf.reconstruction_pipeline(
+        x,
+        particle_radius=particle_radius,
+        rest_density=1000.0,
+        smoothing_length=SMOOTHING_LENGTH,
+        cube_size=CUBE_SIZE,
+        iso_surface_threshold=ISO_VALUE,
+        mesh_cleanup=True,
+        mesh_smoothing_weights=True,
+        mesh_smoothing_iters=MESH_SMOOTHING_ITERS,
+        normals_smoothing_iters=NORMALS_SMOOTHING_ITERS,
+        compute_normals=True,
+    )
+    mesh = mesh_with_data.mesh
+    v = np.asarray(mesh.vertices, dtype=np.float64)
+    t = np.asarray(mesh.triangles, dtype=np.int64)
+    n = _vertex_normals(v, t)
+    return v, t, n
+
+
+def _vertex_normals(v: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals of a triangle mesh."""
+    n = np.zeros_like(v)
+    if len(t):
+        fn = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
+        for k in range(3):
+            np.add.at(n, t[:, k], fn)
+    length = np.linalg.norm(n, axis=1, keepdims=True)
+    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
+
+
+def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> bytes:
+    """Binary little-endian PLY of a triangle mesh with vertex normals."""
+    header = (
+        "ply\nformat binary_little_endian 1.0\ncomment froth liquid surface, SI units\n"
+        f"element vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\n"
+        "property float nx\nproperty float ny\nproperty float nz\n"
+        f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n"
+    ).encode()
+    verts = np.hstack([v, n]).astype("<f4").tobytes()
+    faces = np.zeros(len(t), dtype=[("n", "u1"), ("i", "<i4", (3,))])
+    faces["n"] = 3
+    faces["i"] = t
+    return header + verts + faces.tobytes()
+
+
+def read_mesh_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a surface written by `mesh_ply_bytes`."""
+    data = path.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    head = data[:end].decode().splitlines()
+    nv = int(next(h for h in head if h.startswith("element vertex")).split()[2])
+    nf = int(next(h for h in head if h.startswith("element face")).split()[2])
+    verts = np.frombuffer(data, dtype="<f4", count=nv * 6, offset=end).reshape(nv, 6)
+    faces = np.frombuffer(data, dtype=[("n", "u1"), ("i", "<i4", (3,))], count=nf, offset=end + nv * 24)
+    return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64)
+
+
+def _particle_radius(run_dir: Path) -> float:
+    import tomllib
+
+    try:
+        with (run_dir / "scene.toml").open("rb") as f:
+            return float(tomllib.load(f)["liquid"]["particle_radius"])
+    except (OSError, KeyError, ValueError) as e:
+        raise SurfaceError(f"{run_dir}: cannot read the particle radius from scene.toml ({e})") from None
+
+
+def parse_frames(spec: str | None, available: list[int]) -> list[int]:
+    """`A:B` (inclusive, either side may be empty) or a single frame number."""
+    if not spec:
+        return available
+    try:
+        if ":" in spec:
+            a, b = spec.split(":", 1)
+            lo = int(a) if a.strip() else min(available, default=0)
+            hi = int(b) if b.strip() else max(available, default=0)
+        else:
+            lo = hi = int(spec)
+    except ValueError:
+        raise SurfaceError(f"--frames '{spec}': not A:B or a frame number (e.g. 0:30)") from None
+    return [k for k in available if lo <= k <= hi]
+
+
+def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool = False, progress: bool = True) -> list[Path]:
+    """Reconstructs the surface of every liquid frame of a run (or `frames`, "A:B");
+    returns the files written (skipped frames are not listed)."""
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise SurfaceError(f"{run_dir}: no such run directory")
+    available = sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_*.ply"))
+    if not available:
+        raise SurfaceError(f"{run_dir}: no liquid_NNNNN.ply frames (run the scene with ply in output.formats)")
+    r = _particle_radius(run_dir)
+    todo = parse_frames(frames, available)
+    written = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), unit="frame", file=sys.stderr, desc="surfaces")
+    for k in todo:
+        out = run_dir / f"surface_{k:05d}.ply"
+        if force or not out.exists():
+            cols = read_ply(run_dir / f"liquid_{k:05d}.ply")
+            x = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64) if len(cols["x"]) else np.zeros((0, 3))
+            v, t, n = reconstruct(x, r)
+            tmp = out.with_name(f".{out.name}.partial")
+            tmp.write_bytes(mesh_ply_bytes(v, t, n))
+            os.replace(tmp, out)
+            written.append(out)
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    return written

@@ -1,0 +1,64 @@
+"""Liquid surfaces by splashsurf (`froth surface`): the mesh of a block of particles is a
+closed box of the block's volume; a run gets one mesh per frame, skipped when it exists."""
+
+import numpy as np
+
+from conftest import froth_cmd
+from froth.surface import reconstruct
+
+
+def mesh_volume(v, t):
+    """Enclosed volume by the divergence theorem (signed tetrahedra from the origin)."""
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def test_block_surface_is_closed_and_has_the_block_volume():
+    r = 0.005
+    g = np.arange(10) * 2 * r + r  # 10 particles per axis fill [0, 0.1]^3
+    x = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    v, t, n = reconstruct(x, r)
+    assert len(t) > 1000
+    lo, hi = v.min(0), v.max(0)
+    assert np.all(np.abs(lo - 0.0) < 0.5 * r) and np.all(np.abs(hi - 0.1) < 0.5 * r), (lo, hi)
+    vol = mesh_volume(v, t)
+    # Smoothing rounds the edges: a little less than the 1e-3 m^3 of the block.
+    assert 0.93e-3 < abs(vol) < 1.01e-3, vol
+    # Closed: every edge is shared by exactly two triangles.
+    e = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    assert np.all(counts == 2)
+    assert np.allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-6)
+
+
+def test_surface_command_writes_a_mesh_per_frame_and_skips_done_ones(tmp_path, write_scene):
+    scene = write_scene(
+        """
+[simulation]
+end_time = 0.1
+fps = 20
+[liquid]
+particle_radius = "5 mm"
+[[solid]]
+shape = "container"
+min = [0, 0, 0]
+max = [0.1, 0.1, 0.2]
+[[fluid]]
+min = [0, 0, 0]
+max = [0.1, 0.1, 0.1]
+"""
+    )
+    out = tmp_path / "run"
+    rc, _, err = froth_cmd("run", scene, "--out", out, "--quiet")
+    assert rc == 0, err
+    rc, stdout, err = froth_cmd("surface", out, "--quiet")
+    assert rc == 0 and "3 surface meshes" in stdout, (stdout, err)
+    assert sorted(p.name for p in out.glob("surface_*.ply")) == ["surface_00000.ply", "surface_00001.ply", "surface_00002.ply"]
+    rc, stdout, _ = froth_cmd("surface", out, "--quiet")
+    assert rc == 0 and "0 surface meshes" in stdout
+    rc, stdout, _ = froth_cmd("surface", out, "--quiet", "--force", "--frames", "1:2")
+    assert rc == 0 and "2 surface meshes" in stdout
+    rc, _, err = froth_cmd("surface", tmp_path / "nope", "--quiet")
+    assert rc == 2 and "no such run directory" in err and "Traceback" not in err
+    rc, _, err = froth_cmd("surface", out, "--frames", "x:y")
+    assert rc == 2 and "--frames 'x:y'" in err
