@@ -44,7 +44,7 @@ pub fn neighbours(out: &mut NeighborList, grid: &Grid, liquid_x: &[DVec3], at: &
 impl Liquid<'_> {
     /// Calls `f(b, w_cb)` for the liquid neighbours of consumer `c` on its side.
     #[inline]
-    fn each(&self, c: usize, mut f: impl FnMut(usize, f64)) {
+    pub fn each(&self, c: usize, mut f: impl FnMut(usize, f64)) {
         let (x, sd) = (self.at[c], self.side[c]);
         for &b in self.nb.of(c) {
             let b = b as usize;

@@ -37,6 +37,23 @@ use froth_nsearch::{Grid, NeighborList};
 use glam::DVec3;
 use rayon::prelude::*;
 
+/// The read-only view of the liquid the per-particle kernels take, borrowing only the
+/// world's fields it names (so other fields can be borrowed mutably beside it).
+macro_rules! liquid_ctx {
+    ($w:expr) => {
+        Ctx {
+            kernel: &$w.kernel,
+            x: &$w.liquid.x,
+            fluid_nb: &$w.fluid_nb,
+            grad: &$w.pair_grad,
+            solids: &$w.solids,
+            contact: &$w.contact,
+            volume: $w.particle_volume,
+            full_neighbors: $w.full_neighbors,
+        }
+    };
+}
+
 /// Minimum neighbour count for the divergence solve to act on a particle (Bender & Koschier).
 const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
 
@@ -235,15 +252,9 @@ impl World {
                             // corner): a deep column then needs no long first solve.
                             let g = self.params.gravity;
                             let down = g.normalize_or_zero();
-                            let depth = (0..8)
-                                .map(|c| {
-                                    let corner = DVec3::new(
-                                        if c & 1 == 0 { b.min.x } else { b.max.x },
-                                        if c & 2 == 0 { b.min.y } else { b.max.y },
-                                        if c & 4 == 0 { b.min.z } else { b.max.z },
-                                    );
-                                    (x - corner).dot(down)
-                                })
+                            let depth = crate::solids::box_corners(b.min, b.max)
+                                .iter()
+                                .map(|&corner| (x - corner).dot(down))
                                 .fold(0.0, f64::max);
                             let last = self.liquid.len() - 1;
                             self.liquid.p_density[last] = g.length() * depth;
@@ -346,16 +357,7 @@ impl World {
                 min_iterations,
                 max_iterations,
             };
-            let ctx = ctx(
-                &self.kernel,
-                &self.liquid.x,
-                &self.solids,
-                &self.fluid_nb,
-                &self.pair_grad,
-                &self.contact,
-                self.particle_volume,
-                self.full_neighbors,
-            );
+            let ctx = liquid_ctx!(self);
             let rep = dfsph::solve(
                 &ctx,
                 Mode::Divergence {
@@ -377,16 +379,7 @@ impl World {
         // 6. non-pressure accelerations, predicted velocity
         {
             let lp = &self.params.liquid;
-            let ctx = ctx(
-                &self.kernel,
-                &self.liquid.x,
-                &self.solids,
-                &self.fluid_nb,
-                &self.pair_grad,
-                &self.contact,
-                self.particle_volume,
-                self.full_neighbors,
-            );
+            let ctx = liquid_ctx!(self);
             forces::non_pressure(
                 &ctx,
                 &self.liquid.v,
@@ -426,16 +419,7 @@ impl World {
                     min_iterations,
                     max_iterations,
                 };
-                let ctx = ctx(
-                    &self.kernel,
-                    &self.liquid.x,
-                    &self.solids,
-                    &self.fluid_nb,
-                    &self.pair_grad,
-                    &self.contact,
-                    self.particle_volume,
-                    self.full_neighbors,
-                );
+                let ctx = liquid_ctx!(self);
                 let rep = dfsph::solve(
                     &ctx,
                     Mode::Density(&self.scratch.density),
@@ -467,16 +451,7 @@ impl World {
                     speed_of_sound,
                     exponent,
                 );
-                let ctx = ctx(
-                    &self.kernel,
-                    &self.liquid.x,
-                    &self.solids,
-                    &self.fluid_nb,
-                    &self.pair_grad,
-                    &self.contact,
-                    self.particle_volume,
-                    self.full_neighbors,
-                );
+                let ctx = liquid_ctx!(self);
                 let p = &self.liquid.p_density;
                 let vs = &self.scratch.v_star;
                 self.liquid
@@ -497,16 +472,7 @@ impl World {
         // 8. guided stream particles; dissolved gas diffuses (eq. (8))
         self.guide_streams();
         if self.params.liquid.gas_diffusivity > 0.0 {
-            let ctx = ctx(
-                &self.kernel,
-                &self.liquid.x,
-                &self.solids,
-                &self.fluid_nb,
-                &self.pair_grad,
-                &self.contact,
-                self.particle_volume,
-                self.full_neighbors,
-            );
+            let ctx = liquid_ctx!(self);
             liquid::gas::diffuse(
                 &ctx,
                 &mut self.liquid.gas,
@@ -608,9 +574,8 @@ impl World {
         let r_min = -reduce::max(self.bubbles.len(), f64::NEG_INFINITY, |i| {
             -radius_of(self.bubbles.gas[i])
         });
-        let k_soft = Model::new(bp, self.params.gravity, self.params.liquid.rest_density)
-            .stiffness(r_min.max(0.0))
-            .1;
+        let model = Model::new(bp, self.params.gravity, self.params.liquid.rest_density);
+        let k_soft = model.stiffness(r_min.max(0.0)).1;
         let bond_reach = if k_soft > 0.0 {
             bp.bond_strength / k_soft
         } else {
@@ -844,7 +809,6 @@ impl World {
                     }
                 });
             lap(&mut self.counters.timings.bubble_pairs);
-            let model = Model::new(bp, self.params.gravity, self.params.liquid.rest_density);
             let rep = motion::advance(
                 &mut self.bubbles,
                 &radius,
@@ -859,26 +823,17 @@ impl World {
             self.counters.bubble_substeps = rep.substeps;
             lap(&mut self.counters.timings.bubble_motion);
             if bp.two_way_coupling {
-                // The drag's reaction, spread over the liquid within the support by kernel
-                // weight: sum_b m_p dv_b = -J exactly.
+                // The drag's reaction, spread by kernel weight over the liquid the bubble
+                // sampled at the step's start (its consumer neighbours): sum_b m_p dv_b = -J.
                 let m_p = v0 * self.params.liquid.rest_density;
-                let (g, xl, k) = (&self.grid, &self.liquid.x, &self.kernel);
+                let vl = &mut self.liquid.v;
                 for i in 0..n {
                     let j = rep.liquid_impulse[i];
-                    if j == DVec3::ZERO || samples[i].shepard <= 0.0 {
+                    let wsum = samples[i].shepard;
+                    if j == DVec3::ZERO || wsum <= 0.0 {
                         continue;
                     }
-                    let mut wsum = 0.0;
-                    g.for_each_neighbor(self.bubbles.x[i], xl, h, None, |_, d| {
-                        wsum += k.w(d.length())
-                    });
-                    if wsum <= 0.0 {
-                        continue;
-                    }
-                    let vl = &mut self.liquid.v;
-                    g.for_each_neighbor(self.bubbles.x[i], xl, h, None, |b, d| {
-                        vl[b] -= j * (k.w(d.length()) / (wsum * m_p));
-                    });
+                    lq.each(n_sites + i, |b, w| vl[b] -= j * (w / (wsum * m_p)));
                 }
             }
             self.bonds =
@@ -1025,16 +980,7 @@ impl World {
     }
 
     fn compute_density(&mut self) {
-        let ctx = ctx(
-            &self.kernel,
-            &self.liquid.x,
-            &self.solids,
-            &self.fluid_nb,
-            &self.pair_grad,
-            &self.contact,
-            self.particle_volume,
-            self.full_neighbors,
-        );
+        let ctx = liquid_ctx!(self);
         liquid::density_and_factor(
             &ctx,
             &mut self.scratch.density,
@@ -1165,26 +1111,4 @@ pub struct FoamSummary {
     pub head_bottom: f64,
     pub mean_diameter: f64,
     pub max_diameter: f64,
-}
-
-fn ctx<'a>(
-    kernel: &'a Kernel,
-    x: &'a [DVec3],
-    solids: &'a Solids,
-    fluid_nb: &'a NeighborList,
-    grad: &'a [[f32; 3]],
-    contact: &'a [crate::solids::Contact],
-    volume: f64,
-    full_neighbors: f64,
-) -> Ctx<'a> {
-    Ctx {
-        kernel,
-        x,
-        fluid_nb,
-        grad,
-        solids,
-        contact,
-        volume,
-        full_neighbors,
-    }
 }

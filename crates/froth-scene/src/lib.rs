@@ -392,12 +392,7 @@ pub fn build(
             None => vec![(v3(so.position), rot)],
         };
         for (p, q) in poses {
-            for c in 0..8 {
-                let corner = DVec3::new(
-                    if c & 1 == 0 { blo.x } else { bhi.x },
-                    if c & 2 == 0 { blo.y } else { bhi.y },
-                    if c & 4 == 0 { blo.z } else { bhi.z },
-                );
+            for corner in froth_core::solids::box_corners(blo, bhi) {
                 let w = p + q * corner;
                 lo = lo.min(w);
                 hi = hi.max(w);

@@ -164,8 +164,9 @@ struct Step<'a> {
     /// Per pair entry: collision and cohesion stiffness, collision and cohesion damping (fixed
     /// over the step: radii and masses do not change within it).
     springs: &'a [[f64; 4]],
+    /// The same for each bubble against a wall (effective mass: the bubble's).
+    wall_springs: &'a [[f64; 4]],
     strength: f64,
-    zeta: f64,
     external: Option<&'a [DVec3]>,
 }
 
@@ -180,8 +181,7 @@ impl Step<'_> {
         force: &mut [DVec3],
         wall_holds: &mut [bool],
     ) {
-        let (radius, mass, model, zeta, strength) =
-            (self.radius, self.mass, self.model, self.zeta, self.strength);
+        let (radius, model, strength) = (self.radius, self.model, self.strength);
         {
             let (x, v, dry, wb) = (&b.x, &b.v, &b.dry, &b.wall_bond);
             let pr: &Pairs = pairs;
@@ -224,7 +224,7 @@ impl Step<'_> {
                     let mut bond_kept = false;
                     if let (Some(s), true) = (self.solids, self.near_wall[i]) {
                         let bonded = wb[i] && dry[i];
-                        let (kc, kh) = model.stiffness(radius[i]);
+                        let [kc, kh, cc, ch] = self.wall_springs[i];
                         let reach = radius[i]
                             + if bonded && kh > 0.0 {
                                 strength / kh
@@ -234,21 +234,13 @@ impl Step<'_> {
                         s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
                             let overlap = radius[i] - phi;
                             let vn = (v[i] - vw).dot(nrm);
-                            let m = mass[i];
                             let Normal { force, bond_holds } = collision::normal_force(
-                                overlap,
-                                vn,
-                                kc,
-                                kh,
-                                collision::damping(kc, m, zeta),
-                                collision::damping(kh, m, zeta),
-                                bonded,
-                                strength,
+                                overlap, vn, kc, kh, cc, ch, bonded, strength,
                             );
                             sum += nrm * force;
                             if bonded && bond_holds {
                                 let vt = (v[i] - vw) - nrm * vn;
-                                sum -= vt * collision::damping(kh, m, zeta);
+                                sum -= vt * ch;
                             }
                             bond_kept |= bond_holds;
                         });
@@ -353,19 +345,28 @@ pub fn advance(
             })
             .collect(),
     };
+    let spring = |r: f64, m: f64| -> [f64; 4] {
+        let (kc, kh) = model.stiffness(r);
+        [
+            kc,
+            kh,
+            collision::damping(kc, m, zeta),
+            collision::damping(kh, m, zeta),
+        ]
+    };
     let springs: Vec<[f64; 4]> = (0..pairs.j.len())
         .into_par_iter()
         .map(|k| {
             let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
-            let m = collision::pair_mass(mass[i], mass[j]);
-            let (kc, kh) = model.stiffness(radius[i].min(radius[j]));
-            [
-                kc,
-                kh,
-                collision::damping(kc, m, zeta),
-                collision::damping(kh, m, zeta),
-            ]
+            spring(
+                radius[i].min(radius[j]),
+                collision::pair_mass(mass[i], mass[j]),
+            )
         })
+        .collect();
+    let wall_springs: Vec<[f64; 4]> = (0..n)
+        .into_par_iter()
+        .map(|i| spring(radius[i], mass[i]))
         .collect();
     let ctx = Step {
         radius,
@@ -375,8 +376,8 @@ pub fn advance(
         mass: &mass,
         near_wall: &near_wall,
         springs: &springs,
+        wall_springs: &wall_springs,
         strength,
-        zeta,
         external,
     };
     ctx.forces(b, pairs, &mut force, &mut wall_holds);

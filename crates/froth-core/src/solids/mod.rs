@@ -24,6 +24,17 @@ use motion::Motion;
 use sdf::{Distance, MeshSdf};
 use volume::VolumeTables;
 
+/// The eight corners of the box [lo, hi].
+pub fn box_corners(lo: DVec3, hi: DVec3) -> [DVec3; 8] {
+    std::array::from_fn(|c| {
+        DVec3::new(
+            if c & 1 == 0 { lo.x } else { hi.x },
+            if c & 2 == 0 { lo.y } else { hi.y },
+            if c & 4 == 0 { lo.z } else { hi.z },
+        )
+    })
+}
+
 /// A shape in the body's own frame.
 #[derive(Clone, Debug)]
 pub enum Shape {
@@ -520,12 +531,7 @@ impl Solids {
         for b in &self.bodies {
             if b.next.is_some() {
                 // Rigid motion: the speed over the body's bounding box is largest at a corner.
-                for c in 0..8 {
-                    let corner = DVec3::new(
-                        if c & 1 == 0 { b.lo.x } else { b.hi.x },
-                        if c & 2 == 0 { b.lo.y } else { b.hi.y },
-                        if c & 4 == 0 { b.lo.z } else { b.hi.z },
-                    );
+                for corner in box_corners(b.lo, b.hi) {
                     v = v.max(b.velocity_at(b.pose.0 + b.pose.1 * corner).length());
                 }
             }
