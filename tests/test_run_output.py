@@ -77,7 +77,7 @@ def test_stout_preview_runs_and_nucleates(tmp_path):
     last = list(csv.DictReader(open(out / "stats.csv")))[-1]
     assert int(last["n_nucleated"]) > 0 and float(last["gas_in_bubbles"]) > 0, last
     # Its bubbles nucleate at radii of 0.25-0.35 mm (the ale's: 0.4-0.5 mm) and grow from there.
-    from froth.plot import read_ply
+    from froth.frames import read_ply
 
     frame = int(last["frame"])
     r = read_ply(out / f"bubbles_{frame:05d}.ply")["radius"]

@@ -4,7 +4,7 @@ closed box of the block's volume; a run gets one mesh per frame, skipped when it
 import numpy as np
 
 from conftest import froth_cmd
-from froth.surface import reconstruct
+from froth.surface import read_mesh_ply, reconstruct
 
 
 def mesh_volume(v, t):
@@ -54,6 +54,9 @@ max = [0.1, 0.1, 0.1]
     rc, stdout, err = froth_cmd("surface", out, "--quiet")
     assert rc == 0 and "3 surface meshes" in stdout, (stdout, err)
     assert sorted(p.name for p in out.glob("surface_*.ply")) == ["surface_00000.ply", "surface_00001.ply", "surface_00002.ply"]
+    # The written mesh is the reconstruction of that frame's particles: the 0.1 m block.
+    v, t = read_mesh_ply(out / "surface_00002.ply")
+    assert len(t) > 1000 and abs(v[:, 0].max() - 0.1) < 0.01 and abs(v[:, 2].max() - 0.1) < 0.01
     rc, stdout, _ = froth_cmd("surface", out, "--quiet")
     assert rc == 0 and "0 surface meshes" in stdout
     rc, stdout, _ = froth_cmd("surface", out, "--quiet", "--force", "--frames", "1:2")

@@ -104,17 +104,19 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s)")
             return 0
         if args.command == "surface":
-            from froth.surface import SurfaceError, surfaces
+            from froth.frames import RunDirError
+            from froth.surface import surfaces
 
             try:
                 done = surfaces(args.run_dir, args.frames, args.force, progress=not args.quiet)
-            except SurfaceError as e:
+            except RunDirError as e:
                 print(f"froth: {e}", file=sys.stderr)
                 return EXIT_SCENE
             print(f"froth: {len(done)} surface meshes written to {args.run_dir}")
             return 0
         if args.command == "plot":
-            from froth.plot import PlotError, plot
+            from froth.frames import RunDirError
+            from froth.plot import plot
 
             times = None
             if args.times:
@@ -126,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 for p in plot(args.run_dir, times):
                     print(p)
-            except PlotError as e:
+            except RunDirError as e:
                 print(f"froth: {e}", file=sys.stderr)
                 return EXIT_SCENE
             return 0

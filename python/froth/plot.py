@@ -24,43 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
-_PLY_TYPES = {"float": "<f4", "float32": "<f4", "double": "<f8", "uint": "<u4", "uint32": "<u4", "int": "<i4", "uchar": "u1"}
+from froth.frames import RunDirError, particle_radius, read_ply
 
-
-class PlotError(Exception):
-    """A run directory that cannot be plotted (the message says why)."""
-
-
-def read_ply(path: Path) -> dict[str, np.ndarray]:
-    """The vertex columns of a binary little-endian PLY frame written by froth."""
-    data = path.read_bytes()
-    end = data.find(b"end_header\n")
-    if not data.startswith(b"ply\n") or end < 0:
-        raise PlotError(f"{path}: not a PLY file")
-    header = data[:end].decode("ascii", "replace").splitlines()
-    if "format binary_little_endian 1.0" not in header:
-        raise PlotError(f"{path}: only binary little-endian PLY is read")
-    n, fields = 0, []
-    for line in header:
-        parts = line.split()
-        if parts[:2] == ["element", "vertex"]:
-            n = int(parts[2])
-        elif parts[:1] == ["property"] and len(parts) == 3:
-            if parts[1] not in _PLY_TYPES:
-                raise PlotError(f"{path}: property type '{parts[1]}' is not one froth writes")
-            fields.append((parts[2], _PLY_TYPES[parts[1]]))
-    arr = np.frombuffer(data, dtype=np.dtype(fields), count=n, offset=end + len(b"end_header\n"))
-    return {name: arr[name] for name, _ in fields}
 
 
 def read_stats(run_dir: Path) -> dict[str, np.ndarray]:
     path = run_dir / "stats.csv"
     if not path.is_file():
-        raise PlotError(f"{run_dir}: no stats.csv (is it a froth run directory? `froth run` writes one)")
+        raise RunDirError(f"{run_dir}: no stats.csv (is it a froth run directory? `froth run` writes one)")
     with path.open() as f:
         rows = list(csv.DictReader(f))
     if not rows:
-        raise PlotError(f"{path}: no rows")
+        raise RunDirError(f"{path}: no rows")
     out = {}
     for k in rows[0]:
         try:
@@ -82,24 +57,13 @@ def pool_level(z: np.ndarray, spacing: float) -> float:
 
 
 def liquid_levels(run_dir: Path, frames: np.ndarray) -> np.ndarray:
-    spacing = _spacing(run_dir)
+    spacing = 2.0 * particle_radius(run_dir)
     levels = []
     for k in frames.astype(int):
         p = run_dir / f"liquid_{k:05d}.ply"
         z = read_ply(p).get("z") if p.is_file() else None
         levels.append(pool_level(z.astype(float), spacing) if z is not None else math.nan)
     return np.array(levels)
-
-
-def _spacing(run_dir: Path) -> float:
-    """Particle spacing of the run (from its resolved scene.toml), default 2 x 5 mm."""
-    try:
-        import tomllib
-
-        with (run_dir / "scene.toml").open("rb") as f:
-            return 2.0 * float(tomllib.load(f)["liquid"]["particle_radius"])
-    except (OSError, KeyError, ValueError, ImportError):
-        return 0.01
 
 
 def bubble_diameters(run_dir: Path, frame: int) -> np.ndarray | None:
@@ -110,9 +74,8 @@ def bubble_diameters(run_dir: Path, frame: int) -> np.ndarray | None:
     return 2.0 * cols["radius"].astype(float) if "radius" in cols else None
 
 
-def _panels(fig, axes, st: dict, levels: np.ndarray, sizes: list[tuple[float, np.ndarray]]) -> None:
+def _counts(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
     t = st["time"]
-    ax = axes[0]
     for col, label in [("n_bubbles_wet", "wet (in the liquid)"), ("n_bubbles_dry", "dry (foam)"),
                        ("n_nucleated", "nucleated (total)"), ("n_sourced", "from sources (total)"), ("n_burst", "burst (total)")]:
         if col in st and np.nansum(st[col]) > 0:
@@ -122,7 +85,9 @@ def _panels(fig, axes, st: dict, levels: np.ndarray, sizes: list[tuple[float, np
     ax.set_title("Bubble counts")
     ax.legend(fontsize=8)
 
-    ax = axes[1]
+
+def _gas(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
+    t = st["time"]
     parts = [(c, l) for c, l in [("gas_dissolved", "dissolved"), ("gas_at_sites", "at sites"), ("gas_in_bubbles", "in bubbles"),
                                  ("gas_released", "released to the air"), ("gas_removed", "carried out")] if c in st]
     if parts:
@@ -135,7 +100,9 @@ def _panels(fig, axes, st: dict, levels: np.ndarray, sizes: list[tuple[float, np
     ax.set_title("Gas budget")
     ax.legend(fontsize=8, loc="upper left")
 
-    ax = axes[2]
+
+def _head(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
+    t = st["time"]
     ax.plot(t, levels * 100, label="liquid level")
     if "head_bottom" in st and np.isfinite(st["head_bottom"]).any():
         ax.plot(t, st["head_bottom"] * 100, label="head bottom")
@@ -145,7 +112,8 @@ def _panels(fig, axes, st: dict, levels: np.ndarray, sizes: list[tuple[float, np
     ax.set_title("Liquid level and head")
     ax.legend(fontsize=8)
 
-    ax = axes[3]
+
+def _sizes(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
     drawn = False
     for time, d in sizes:
         if d is not None and len(d):
@@ -160,6 +128,9 @@ def _panels(fig, axes, st: dict, levels: np.ndarray, sizes: list[tuple[float, np
         ax.text(0.5, 0.5, "no bubbles in these frames", ha="center", va="center", transform=ax.transAxes)
 
 
+PANELS = [("bubble_counts", _counts), ("gas_budget", _gas), ("head", _head), ("bubble_sizes", _sizes)]
+
+
 def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[Path]:
     """Draws the run's figures; returns the files written."""
     import matplotlib
@@ -169,7 +140,7 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
-        raise PlotError(f"{run_dir}: no such run directory")
+        raise RunDirError(f"{run_dir}: no such run directory")
     st = read_stats(run_dir)
     frames, t = st["frame"], st["time"]
     levels = liquid_levels(run_dir, frames)
@@ -183,33 +154,20 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
     out_dir = run_dir / "plots"
     out_dir.mkdir(exist_ok=True)
     written = []
-    names = ["bubble_counts", "gas_budget", "head", "bubble_sizes"]
-    for i, name in enumerate(names):
+    for name, draw in PANELS:
         fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
-        axes = [None] * 4
-        axes[i] = ax
-        _draw_one(fig, axes, i, st, levels, sizes)
+        draw(ax, st, levels, sizes)
         fig.tight_layout()
         written.append(_save(fig, out_dir / f"{name}.png"))
         plt.close(fig)
     fig, axs = plt.subplots(2, 2, figsize=(12, 8), dpi=110)
-    _panels(fig, list(axs.flat), st, levels, sizes)
+    for ax, (_, draw) in zip(axs.flat, PANELS):
+        draw(ax, st, levels, sizes)
     fig.suptitle(f"{run_dir.name}")
     fig.tight_layout()
     written.append(_save(fig, out_dir / "summary.png"))
     plt.close(fig)
     return written
-
-
-def _draw_one(fig, axes, i, st, levels, sizes) -> None:
-    import matplotlib.pyplot as plt
-
-    # Draw all four panels on throw-away axes except the one wanted.
-    dummy_fig, dummy = plt.subplots(2, 2)
-    full = list(dummy.flat)
-    full[i] = axes[i]
-    _panels(fig, full, st, levels, sizes)
-    plt.close(dummy_fig)
 
 
 def _save(fig, path: Path) -> Path:

@@ -3,7 +3,8 @@
 For each liquid frame ``liquid_NNNNN.ply`` of a run this writes ``surface_NNNNN.ply``, a
 triangle mesh of the liquid's free surface with vertex normals, by splashsurf's
 reconstruction pipeline (pysplashsurf): an SPH colour field of the particles, marching cubes,
-then weighted Laplacian smoothing of the mesh and of its normals. Resolution follows the
+then weighted Laplacian smoothing of the mesh and of its normals (splashsurf's normals are
+written). Resolution follows the
 particles: the kernel's smoothing length is 2 particle radii and the marching-cubes cell half
 a radius (pysplashsurf takes both as multiples of the particle radius), the iso-value 0.6.
 Frames already reconstructed are skipped unless ``force``; each file is written to a temporary
@@ -18,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.plot import PlotError, read_ply
+from froth.frames import RunDirError, particle_radius, read_ply
 
 SMOOTHING_LENGTH = 2.0  # particle radii
 CUBE_SIZE = 0.5  # particle radii
@@ -27,8 +28,6 @@ MESH_SMOOTHING_ITERS = 15
 NORMALS_SMOOTHING_ITERS = 10
 
 
-class SurfaceError(PlotError):
-    """A run directory whose surfaces cannot be made (the message says why)."""
 
 
 def reconstruct(x: np.ndarray, particle_radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -55,19 +54,8 @@ def reconstruct(x: np.ndarray, particle_radius: float) -> tuple[np.ndarray, np.n
     mesh = mesh_with_data.mesh
     v = np.asarray(mesh.vertices, dtype=np.float64)
     t = np.asarray(mesh.triangles, dtype=np.int64)
-    n = _vertex_normals(v, t)
+    n = np.asarray(mesh_with_data.point_attributes["normals"], dtype=np.float64)
     return v, t, n
-
-
-def _vertex_normals(v: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Area-weighted vertex normals of a triangle mesh."""
-    n = np.zeros_like(v)
-    if len(t):
-        fn = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
-        for k in range(3):
-            np.add.at(n, t[:, k], fn)
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    return np.divide(n, length, out=np.zeros_like(n), where=length > 0)
 
 
 def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> bytes:
@@ -97,16 +85,6 @@ def read_mesh_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
     return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64)
 
 
-def _particle_radius(run_dir: Path) -> float:
-    import tomllib
-
-    try:
-        with (run_dir / "scene.toml").open("rb") as f:
-            return float(tomllib.load(f)["liquid"]["particle_radius"])
-    except (OSError, KeyError, ValueError) as e:
-        raise SurfaceError(f"{run_dir}: cannot read the particle radius from scene.toml ({e})") from None
-
-
 def parse_frames(spec: str | None, available: list[int]) -> list[int]:
     """`A:B` (inclusive, either side may be empty) or a single frame number."""
     if not spec:
@@ -119,7 +97,7 @@ def parse_frames(spec: str | None, available: list[int]) -> list[int]:
         else:
             lo = hi = int(spec)
     except ValueError:
-        raise SurfaceError(f"--frames '{spec}': not A:B or a frame number (e.g. 0:30)") from None
+        raise RunDirError(f"--frames '{spec}': not A:B or a frame number (e.g. 0:30)") from None
     return [k for k in available if lo <= k <= hi]
 
 
@@ -128,11 +106,11 @@ def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool 
     returns the files written (skipped frames are not listed)."""
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
-        raise SurfaceError(f"{run_dir}: no such run directory")
+        raise RunDirError(f"{run_dir}: no such run directory")
     available = sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_*.ply"))
     if not available:
-        raise SurfaceError(f"{run_dir}: no liquid_NNNNN.ply frames (run the scene with ply in output.formats)")
-    r = _particle_radius(run_dir)
+        raise RunDirError(f"{run_dir}: no liquid_NNNNN.ply frames (run the scene with ply in output.formats)")
+    r = particle_radius(run_dir)
     todo = parse_frames(frames, available)
     written = []
     bar = None
