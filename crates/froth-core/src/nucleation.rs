@@ -3,8 +3,8 @@
 //! Density. Table 1 gives "5 per cm^3" for a quantity that lives on a surface (defects of the
 //! glass). froth counts sites per unit area of solid surface, `site_density` [1/m^2]; the
 //! paper's 5 is used as 5 per cm^2 (the per-volume figure of a wall layer 1 cm deep, which is
-//! the only reading that gives a count without a second length). A 0.5 L mug then has about
-//! 2,300 sites on the inside of its wall and bottom.
+//! the only reading that gives a count without a second length). The shipped 0.75 L mug then
+//! has 4,789 sites, about 2,100 of them on its inside.
 //!
 //! Placement: uniform on the surface, seeded. Candidate points fill the cells of a grid over
 //! each body that the surface crosses, at a density of site_density / delta per volume; those
