@@ -1,10 +1,18 @@
 #!/usr/bin/env bash
 # The main job: set up, then simulate the preview ale pour end to end, reconstruct its
-# liquid surfaces and plot it.
+# liquid surfaces, render every frame in layers (liquid, bubbles, glass, composite), make a
+# video of the composite and plot the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-.venv/bin/froth run ale --preview --out out/ale-preview "$@"
-.venv/bin/froth surface out/ale-preview
-.venv/bin/froth plot out/ale-preview > /dev/null
-echo "frames, surface meshes, stats.csv and scene.toml are in out/ale-preview; plots in out/ale-preview/plots"
+RUN=out/ale-preview
+.venv/bin/froth run ale --preview --out "$RUN" "$@"
+.venv/bin/froth surface "$RUN"
+.venv/bin/froth render "$RUN" --preview
+.venv/bin/froth video "$RUN"
+.venv/bin/froth plot "$RUN" > /dev/null
+echo "froth: the preview ale pour is in $RUN:"
+echo "  frames (liquid_*, bubbles_*: PLY and VTU), surface meshes (surface_*.ply), stats.csv, scene.toml"
+echo "  renders: $RUN/render/{liquid,bubbles,glass,composite}/NNNNN.png"
+echo "  video:   $RUN/composite.mp4"
+echo "  plots:   $RUN/plots/*.png"

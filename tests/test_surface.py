@@ -65,3 +65,19 @@ max = [0.1, 0.1, 0.1]
     assert rc == 2 and "no such run directory" in err and "Traceback" not in err
     rc, _, err = froth_cmd("surface", out, "--frames", "x:y")
     assert rc == 2 and "--frames 'x:y'" in err
+
+
+def test_frame_lists_ranges_steps_and_bad_specs():
+    import pytest
+
+    from froth.frames import RunDirError
+    from froth.surface import parse_frames
+
+    frames = list(range(0, 91))
+    assert parse_frames("15:90:15", frames) == [15, 30, 45, 60, 75, 90]
+    assert parse_frames("15,30,60,90", frames) == [15, 30, 60, 90]
+    assert parse_frames(":3,88:", frames) == [0, 1, 2, 3, 88, 89, 90]
+    assert parse_frames("7", frames) == [7] and parse_frames("200", frames) == []
+    for bad in ("x", "1:2:0", "1:2:3:4", "1,,2"):
+        with pytest.raises(RunDirError, match="--frames"):
+            parse_frames(bad, frames)

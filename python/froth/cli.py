@@ -58,13 +58,33 @@ def parser() -> argparse.ArgumentParser:
 
     sf = sub.add_parser("surface", help="reconstruct the liquid's surface mesh of every frame (splashsurf)")
     sf.add_argument("run_dir", help="a run directory written by `froth run`")
-    sf.add_argument("--frames", help="A:B (inclusive) or one frame number; default: all")
+    sf.add_argument("--frames", help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
     sf.add_argument("--force", action="store_true", help="redo frames that already have a surface")
     sf.add_argument("--quiet", action="store_true", help="no progress bar")
 
     pl = sub.add_parser("plot", help="draw a run's bubble counts, gas budget, head, liquid level and bubble sizes")
     pl.add_argument("run_dir", help="a run directory written by `froth run`")
     pl.add_argument("--times", help="times [s] of the bubble-size distributions, comma separated (default: four over the run)")
+
+    rd = sub.add_parser("render", help="render a run's frames with Mitsuba 3, in layers: liquid, bubbles, glass, composite")
+    rd.add_argument("run_dir", help="a run directory written by `froth run`")
+    rd.add_argument("--look", choices=["ale", "stout", "champagne", "water"], help="materials (default: the scene's render.look)")
+    rd.add_argument("--layers", help="comma separated, of liquid,bubbles,glass,composite (default: all four)")
+    rd.add_argument("--preview", action="store_true", help="fast: a small image (320 px) and 12 samples per pixel")
+    rd.add_argument("--frames", help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
+    rd.add_argument("--camera", help="a camera of the scene's [[render.camera]] (default: its first, else a side view)")
+    rd.add_argument("--size", type=_positive_int, help="pixels of the image's longer side (default 960; preview 320)")
+    rd.add_argument("--spp", type=_positive_int, help="samples per pixel (default 128; preview 12)")
+    rd.add_argument("--force", action="store_true", help="render frames that already have images")
+    rd.add_argument("--out", help="write the layers under this directory (default: RUN_DIR/render, or RUN_DIR/render-CAMERA)")
+    rd.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    vd = sub.add_parser("video", help="an MP4 of a run's rendered frames, at the scene's frame rate")
+    vd.add_argument("run_dir", help="a run directory rendered by `froth render`")
+    vd.add_argument("--layer", default="composite", help="which layer's frames (default: composite)")
+    vd.add_argument("--camera", default="default", help="which camera's frames (default: the default camera)")
+    vd.add_argument("--out", help="the MP4 file (default: RUN_DIR/LAYER.mp4)")
+    vd.add_argument("--fps", type=_positive_float, help="frame rate (default: the scene's simulation.fps)")
 
     c = sub.add_parser("check", help="check a scene file and print every problem")
     c.add_argument("scene")
@@ -113,6 +133,30 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"froth: {e}", file=sys.stderr)
                 return EXIT_SCENE
             print(f"froth: {len(done)} surface meshes written to {args.run_dir}")
+            return 0
+        if args.command == "render":
+            from froth.frames import RunDirError
+            from froth.render import render
+
+            try:
+                done = render(args.run_dir, look=args.look, layers=args.layers, preview=args.preview, frames=args.frames,
+                              camera=args.camera, force=args.force, progress=not args.quiet, size=args.size, spp=args.spp,
+                              out=args.out)
+            except RunDirError as e:
+                print(f"froth: {e}", file=sys.stderr)
+                return EXIT_SCENE
+            print(f"froth: {len(done)} images written to {args.run_dir}")
+            return 0
+        if args.command == "video":
+            from froth.frames import RunDirError
+            from froth.video import video
+
+            try:
+                path, n = video(args.run_dir, layer=args.layer, camera=args.camera, out=args.out, fps=args.fps)
+            except RunDirError as e:
+                print(f"froth: {e}", file=sys.stderr)
+                return EXIT_SCENE
+            print(f"froth: {n} frames -> {path}")
             return 0
         if args.command == "plot":
             from froth.frames import RunDirError

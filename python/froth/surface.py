@@ -86,19 +86,34 @@ def read_mesh_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def parse_frames(spec: str | None, available: list[int]) -> list[int]:
-    """`A:B` (inclusive, either side may be empty) or a single frame number."""
+    """`A:B` (inclusive, either side may be empty), `A:B:STEP` (every STEP-th from A), a
+    single frame number, or a comma-separated list of these."""
     if not spec:
         return available
+    if "," in spec:
+        picked = set()
+        for part in spec.split(","):
+            if not part.strip():
+                raise RunDirError(f"--frames '{spec}': an empty item in the list")
+            picked.update(parse_frames(part.strip(), available))
+        return sorted(picked)
+    step = 1
     try:
-        if ":" in spec:
-            a, b = spec.split(":", 1)
-            lo = int(a) if a.strip() else min(available, default=0)
-            hi = int(b) if b.strip() else max(available, default=0)
+        parts = spec.split(":")
+        if len(parts) > 3:
+            raise ValueError
+        if len(parts) >= 2:
+            lo = int(parts[0]) if parts[0].strip() else min(available, default=0)
+            hi = int(parts[1]) if parts[1].strip() else max(available, default=0)
+            if len(parts) == 3:
+                step = int(parts[2])
         else:
             lo = hi = int(spec)
     except ValueError:
-        raise RunDirError(f"--frames '{spec}': not A:B or a frame number (e.g. 0:30)") from None
-    return [k for k in available if lo <= k <= hi]
+        raise RunDirError(f"--frames '{spec}': not A:B, A:B:STEP or a frame number (e.g. 0:30, 0:90:10)") from None
+    if step < 1:
+        raise RunDirError(f"--frames '{spec}': the step {step} must be 1 or more")
+    return [k for k in available if lo <= k <= hi and (k - lo) % step == 0]
 
 
 def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool = False, progress: bool = True) -> list[Path]:

@@ -72,6 +72,69 @@ impl Scene {
     fn path(&self) -> String {
         self.inner.path.display().to_string()
     }
+    /// The render look: "ale", "stout", "champagne" or "water".
+    #[getter]
+    fn look(&self) -> String {
+        use froth_scene::schema::LookName::*;
+        match self.inner.scene.render.look {
+            Ale => "ale",
+            Stout => "stout",
+            Champagne => "champagne",
+            Water => "water",
+        }
+        .to_string()
+    }
+    /// The scene's cameras as (name, position, target, up, fov [deg]); the first is the default.
+    #[allow(clippy::type_complexity)]
+    fn cameras(&self) -> Vec<(String, [f64; 3], [f64; 3], [f64; 3], f64)> {
+        self.inner
+            .scene
+            .render
+            .camera
+            .iter()
+            .map(|c| (c.name.clone(), c.position, c.target, c.up, c.fov))
+            .collect()
+    }
+    /// Every solid's closed surface at time `time` [s], in world coordinates, as
+    /// (name, shape, vertices (N, 3) [m], triangles (M, 3)); shape is "glass", "container",
+    /// "box" or "mesh". `segments`: facets around a glass's axis.
+    #[pyo3(signature = (time = 0.0, segments = 128))]
+    #[allow(clippy::type_complexity)]
+    fn solid_meshes<'py>(
+        &self,
+        py: Python<'py>,
+        time: f64,
+        segments: usize,
+    ) -> PyResult<
+        Vec<(
+            String,
+            String,
+            Bound<'py, PyArray2<f64>>,
+            Bound<'py, PyArray2<u32>>,
+        )>,
+    > {
+        use froth_core::solids::{surface_mesh::surface_mesh, Shape};
+        let params = froth_scene::build(&self.inner, 1, None)
+            .map_err(|e| SceneError::new_err(e.to_string()))?;
+        let mut out = Vec::new();
+        for sp in &params.solids {
+            let m = surface_mesh(&sp.shape, segments);
+            let (p, q) = sp.pose_at(time);
+            let world: Vec<glam::DVec3> = m.vertices.iter().map(|v| p + q * *v).collect();
+            let kind = match sp.shape {
+                Shape::Revolved { .. } => "glass",
+                Shape::Container { .. } => "container",
+                Shape::Box { .. } => "box",
+                Shape::Mesh { .. } => "mesh",
+            };
+            let tris: Vec<u32> = m.triangles.iter().flatten().copied().collect();
+            let tris = numpy::ndarray::Array2::from_shape_vec((m.triangles.len(), 3), tris)
+                .expect("three indices per triangle")
+                .into_pyarray(py);
+            out.push((sp.name.clone(), kind.to_string(), array3(py, &world), tris));
+        }
+        Ok(out)
+    }
 }
 
 /// Reads and checks a scene file; raises SceneError listing every problem.

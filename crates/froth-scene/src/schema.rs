@@ -36,6 +36,9 @@ pub struct Scene {
     /// Discrete bubbles and foam; absent = liquid only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bubbles: Option<Bubbles>,
+    /// How `froth render` draws the run: look and cameras.
+    #[serde(default)]
+    pub render: Render,
     /// A shipped parameter set merged under the file ("paper": Table 1's beer values).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub preset: Option<String>,
@@ -401,6 +404,58 @@ impl Default for Output {
             formats: vec![FormatName::Ply, FormatName::Vtk],
         }
     }
+}
+
+/// Materials of the liquid and its bubbles in a render.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum LookName {
+    /// Clear amber beer, white head.
+    Ale,
+    /// Near-black opaque beer, cream head.
+    Stout,
+    /// Pale straw wine, fine white bubbles.
+    Champagne,
+    /// Clear water, white foam.
+    Water,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Render {
+    pub look: LookName,
+    /// Named cameras; the first is the default. None: a side view framing the solids.
+    pub camera: Vec<Camera>,
+}
+
+impl Default for Render {
+    fn default() -> Self {
+        Render {
+            look: LookName::Water,
+            camera: Vec::new(),
+        }
+    }
+}
+
+/// A pinhole camera [m]; `fov` is the horizontal field of view [deg].
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    pub name: String,
+    pub position: [f64; 3],
+    pub target: [f64; 3],
+    #[serde(default = "default_up")]
+    pub up: [f64; 3],
+    #[serde(default = "default_fov")]
+    pub fov: f64,
+}
+
+fn default_up() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+fn default_fov() -> f64 {
+    30.0
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]

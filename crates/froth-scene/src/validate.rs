@@ -19,6 +19,7 @@ const SECTIONS: &[&str] = &[
     "emitter",
     "bubbles",
     "output",
+    "render",
     "preview",
 ];
 
@@ -160,6 +161,7 @@ pub fn deserialize_sections(table: &toml::Table, text: &str) -> (Vec<Problem>, t
             "time_step" => section::<TimeStep>(k, v, text, &mut out),
             "domain" => section::<Domain>(k, v, text, &mut out),
             "output" => section::<Output>(k, v, text, &mut out),
+            "render" => section::<Render>(k, v, text, &mut out),
             "preview" => section::<toml::Table>(k, v, text, &mut out),
             "fluid" | "solid" | "emitter" => match v.as_array() {
                 None => {
@@ -527,10 +529,60 @@ pub fn check(s: &Scene, dir: &Path, text: &str) -> Vec<Problem> {
     if let Some(b) = &s.bubbles {
         check_bubbles(&mut c, b, s);
     }
+    check_render(&mut c, &s.render);
     if s.output.formats.is_empty() {
         c.fail("output.formats", "at least one of \"ply\", \"vtk\"".into());
     }
     c.out
+}
+
+fn check_render(c: &mut Checker, r: &Render) {
+    let mut names: Vec<&str> = Vec::new();
+    for (k, cam) in r.camera.iter().enumerate() {
+        let f = format!("render.camera[{k}]");
+        if cam.name.trim().is_empty() {
+            c.fail(
+                &format!("{f}.name"),
+                "a camera needs a name (for --camera NAME)".into(),
+            );
+        } else if names.contains(&cam.name.as_str()) {
+            c.fail(
+                &format!("{f}.name"),
+                format!("'{}' names two cameras; names must differ", cam.name),
+            );
+        }
+        names.push(&cam.name);
+        let v = |a: [f64; 3]| glam::DVec3::from_array(a);
+        let all = [cam.position, cam.target, cam.up].concat();
+        if all.iter().any(|x| !x.is_finite()) {
+            c.fail(
+                &f,
+                "position, target and up must be finite numbers [m]".into(),
+            );
+            continue;
+        }
+        let view = v(cam.target) - v(cam.position);
+        if view.length() <= 0.0 {
+            c.fail(
+                &format!("{f}.target"),
+                format!(
+                    "{:?} is the camera's position; it must look somewhere else",
+                    cam.target
+                ),
+            );
+        } else if v(cam.up).cross(view).length()
+            <= 1e-9 * view.length() * v(cam.up).length().max(1e-300)
+        {
+            c.fail(
+                &format!("{f}.up"),
+                format!(
+                    "{:?} is zero or along the view direction; give a direction across it",
+                    cam.up
+                ),
+            );
+        }
+        c.range(&format!("{f}.fov"), cam.fov, 0.0, 170.0, false, "deg");
+    }
 }
 
 fn check_bubbles(c: &mut Checker, b: &Bubbles, s: &Scene) {

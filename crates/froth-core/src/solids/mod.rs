@@ -15,6 +15,7 @@
 pub mod box_volume;
 pub mod motion;
 pub mod sdf;
+pub mod surface_mesh;
 pub mod volume;
 
 use box_volume::OctantTable;
@@ -100,6 +101,16 @@ pub struct SolidParams {
     pub motion: Option<Motion>,
     /// No-slip (wall viscosity applies) or free slip.
     pub no_slip: bool,
+}
+
+impl SolidParams {
+    /// The body frame's pose (translation, rotation) at time `t`.
+    pub fn pose_at(&self, t: f64) -> (DVec3, DQuat) {
+        match &self.motion {
+            Some(m) => m.pose(t),
+            None => (self.position, self.rotation),
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -333,10 +344,7 @@ impl Solids {
                 }
             };
             let (lo, hi) = p.shape.local_bounds();
-            let pose = match &p.motion {
-                Some(m) => m.pose(t0),
-                None => (p.position, p.rotation),
-            };
+            let pose = p.pose_at(t0);
             bodies.push(Body {
                 name: p.name.clone(),
                 primitives,

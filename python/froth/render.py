@@ -1,0 +1,482 @@
+"""``froth render RUN_DIR``: physically based pictures of a run, in layers (the paper's Fig. 4).
+
+Each frame is rendered by Mitsuba 3 (its ``scalar_rgb`` variant, a CPU path tracer that runs on
+any machine; the LLVM variants need a newer LLVM than many systems have) with a volumetric
+path tracer, into these layers, each a PNG with an alpha channel:
+
+- ``liquid``: the liquid's surface (``surface_NNNNN.ply``, reconstructed by splashsurf; made on
+  the fly when missing) as a dielectric holding an absorbing medium: amber and clear for ale,
+  near black for stout;
+- ``bubbles``: every bubble as a sphere of its radius. A bubble inside the liquid is gas in
+  liquid: an index-matched interface (gas inside, liquid outside, the liquid's absorbing medium
+  around it), not an opaque ball. A bubble outside the liquid is foam: a thin liquid film,
+  white (cream for stout) and slightly translucent, more opaque when the simulation marks it
+  dry. Inside or outside is decided against the rendered liquid surface itself (a ray's
+  crossings), so a bubble is never drawn as gas where the picture shows air or as foam where it
+  shows liquid;
+- ``glass``: the solids: glasses and tanks as dielectric shells (index 1.5) from the same
+  profile and walls the simulation uses, other bodies as grey plastic, at their pose at the
+  frame's time;
+- ``composite``: all of them in one scene, with the floor: light refracts through the glass
+  into the liquid and around the bubbles, which compositing flat layers cannot do.
+
+The light is an environment map (a studio: a soft box above, two strip lights behind to
+either side, a dim floor-coloured lower half) plus the floor in the composite. Layers are
+rendered over a transparent background: the environment lights them but is not seen directly.
+
+Frames whose requested layers exist are skipped unless ``force``; settings that differ from
+those the frames were made with (look, camera, size, samples) re-render them. Each PNG is
+written to a temporary name and renamed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from froth.frames import RunDirError, read_ply
+
+LAYERS = ("liquid", "bubbles", "glass", "composite")
+VARIANT = "scalar_rgb"
+
+IOR_GAS = 1.000293
+IOR_GLASS = 1.5
+
+
+@dataclass(frozen=True)
+class Look:
+    """Materials of a liquid and its bubbles."""
+
+    # Absorption coefficient of the liquid [1/m] in linear R, G, B: the transmittance through a
+    # depth d is exp(-sigma d).
+    absorption: tuple[float, float, float]
+    ior: float
+    # Diffuse colour of foam (bubbles outside the liquid).
+    foam: tuple[float, float, float]
+    # Bubbles inside the liquid: "gas" = index-matched dielectric interface; "cream" = they
+    # scatter like the dense microbubble surge of a nitrogenated stout (diffuse, `foam` colour).
+    in_liquid: str
+
+
+# Ale: an amber beer, about EBC 15: through its 8 cm glass it keeps 85 % of red, 45 % of green,
+# 8 % of blue. Stout: a centimetre passes under 1 % (a ruby glint at the thinnest edges).
+LOOKS = {
+    "ale": Look(absorption=(2.0, 10.0, 31.6), ior=1.345, foam=(0.92, 0.90, 0.84), in_liquid="gas"),
+    "stout": Look(absorption=(160.0, 380.0, 520.0), ior=1.345, foam=(0.86, 0.74, 0.55), in_liquid="cream"),
+    "champagne": Look(absorption=(0.6, 1.3, 6.4), ior=1.34, foam=(0.95, 0.95, 0.93), in_liquid="gas"),
+    "water": Look(absorption=(0.45, 0.06, 0.015), ior=1.333, foam=(0.95, 0.96, 0.97), in_liquid="gas"),
+}
+
+
+@dataclass(frozen=True)
+class Quality:
+    long_edge: int  # pixels of the image's longer side
+    spp: int  # samples per pixel
+    max_depth: int  # path length (dielectrics need many bounces)
+
+
+FINAL = Quality(long_edge=960, spp=128, max_depth=32)
+PREVIEW = Quality(long_edge=320, spp=12, max_depth=16)
+
+
+@dataclass(frozen=True)
+class Camera:
+    name: str
+    position: tuple[float, float, float]
+    target: tuple[float, float, float]
+    up: tuple[float, float, float]
+    fov: float  # horizontal [deg]
+    aspect: float  # width / height
+
+
+class RenderError(RunDirError):
+    """A render that cannot be made (the message says why)."""
+
+
+def _mitsuba():
+    try:
+        import mitsuba as mi
+    except ImportError as e:  # pragma: no cover - the package depends on it
+        raise RenderError(f"Mitsuba 3 is not installed ({e}); `pip install mitsuba` or run scripts/setup.sh") from None
+    if mi.variant() != VARIANT:
+        mi.set_variant(VARIANT)
+    return mi
+
+
+def default_camera(meshes: list, aspect_limits=(0.62, 1.9), elevation_deg: float = 12.0) -> Camera:
+    """A side view (from -y) that fits the glasses and tanks (or every solid) in the frame."""
+    pick = [v for _, kind, v, _ in meshes if kind in ("glass", "container")] or [v for _, _, v, _ in meshes]
+    if not pick:
+        raise RenderError("the scene has no solid to frame; give a [[render.camera]] in the scene file")
+    pts = np.vstack(pick)
+    lo, hi = pts.min(0), pts.max(0)
+    c = 0.5 * (lo + hi)
+    size = hi - lo
+    w, h, depth = float(size[0]), float(size[2]), float(size[1])
+    aspect = float(np.clip(w / h, *aspect_limits)) if h > 0 else 1.0
+    fov = 28.0
+    th = math.tan(math.radians(fov) / 2)
+    tv = th / aspect
+    margin = 1.18
+    d = max(margin * w / 2 / th, margin * h / 2 / tv) + depth / 2
+    e = math.radians(elevation_deg)
+    pos = c + d * np.array([0.0, -math.cos(e), math.sin(e)])
+    return Camera("default", tuple(pos), tuple(c), (0.0, 0.0, 1.0), fov, aspect)
+
+
+def scene_camera(scene, meshes, name: str | None) -> Camera:
+    cams = scene.cameras()
+    auto = default_camera(meshes)
+    if name in (None, "", "default") and not cams:
+        return auto
+    if name in (None, ""):
+        name = cams[0][0]
+    for n, p, t, u, fov in cams:
+        if n == name:
+            return Camera(n, tuple(p), tuple(t), tuple(u), fov, auto.aspect)
+    if name == "default":
+        return auto
+    allowed = ", ".join(["default"] + [c[0] for c in cams])
+    raise RenderError(f"--camera '{name}': the scene has no such camera; allowed: {allowed}")
+
+
+def image_size(cam: Camera, q: Quality, long_edge: int | None = None) -> tuple[int, int]:
+    """Width and height in pixels, both even (H.264 needs even sizes)."""
+    L = long_edge or q.long_edge
+    if cam.aspect >= 1:
+        w, h = L, L / cam.aspect
+    else:
+        w, h = L * cam.aspect, L
+    return max(2, int(round(w / 2)) * 2), max(2, int(round(h / 2)) * 2)
+
+
+def studio_envmap(mi, width: int = 256) -> object:
+    """A studio environment as a lat-long bitmap (z up after the emitter's transform)."""
+    h = width // 2
+    # Mitsuba's envmap: v runs from the +y pole (top row) to -y; with the emitter rotated so its
+    # y is world z, the top row is straight up.
+    theta = (np.arange(h) + 0.5) / h * math.pi  # from the zenith
+    phi = (np.arange(width) + 0.5) / width * 2 * math.pi
+    T, P = np.meshgrid(theta, phi, indexing="ij")
+    elev = math.pi / 2 - T
+    img = np.zeros((h, width, 3), dtype=np.float32)
+    # Dim neutral walls, darker below the horizon.
+    base = np.where(elev > 0, 0.18 + 0.12 * np.sin(elev), 0.06)
+    img += base[..., None] * np.array([1.0, 1.0, 1.0], dtype=np.float32)
+    # A large soft box overhead.
+    img[T < math.radians(28)] = 6.0
+    # Two vertical strip lights, behind the glass to either side (azimuths measured in the
+    # emitter's frame; the camera looks along +y from -y).
+    for az in (math.radians(55), math.radians(125)):
+        dphi = np.abs(((P - az + math.pi) % (2 * math.pi)) - math.pi)
+        strip = (dphi < math.radians(6)) & (elev > math.radians(-5)) & (elev < math.radians(50))
+        img[strip] = 4.0
+    return mi.Bitmap(img)
+
+
+def write_mesh_ply(path: Path, v: np.ndarray, t: np.ndarray) -> None:
+    """A binary PLY of a triangle mesh (no normals: Mitsuba smooths them per vertex)."""
+    header = (
+        "ply\nformat binary_little_endian 1.0\n"
+        f"element vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\n"
+        f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n"
+    ).encode()
+    faces = np.zeros(len(t), dtype=[("n", "u1"), ("i", "<i4", (3,))])
+    faces["n"] = 3
+    faces["i"] = t
+    path.write_bytes(header + np.ascontiguousarray(v, dtype="<f4").tobytes() + faces.tobytes())
+
+
+def points_inside(mi, surface: Path | None, x: np.ndarray) -> np.ndarray:
+    """Whether each point of `x` is inside the closed mesh in `surface`: odd crossings of a ray."""
+    inside = np.zeros(len(x), dtype=bool)
+    if surface is None or len(x) == 0:
+        return inside
+    scene = mi.load_dict({"type": "scene", "liquid": {"type": "ply", "filename": str(surface)}})
+    top = float(scene.bbox().max[2])
+    # A slightly tilted direction, so a ray never runs along a mesh edge.
+    d = np.array([0.0123, 0.0371, 1.0])
+    d /= np.linalg.norm(d)
+    dv = mi.ScalarVector3f(*d)
+    for i, p in enumerate(x):
+        if p[2] > top:
+            continue
+        o = mi.ScalarPoint3f(*map(float, p))
+        n = 0
+        for _ in range(256):
+            si = scene.ray_intersect(mi.ScalarRay3f(o, dv))
+            if not si.is_valid():
+                break
+            n += 1
+            o = si.p + dv * 1e-7
+        inside[i] = n % 2 == 1
+    return inside
+
+
+def _rgb(c) -> dict:
+    return {"type": "rgb", "value": [float(x) for x in c]}
+
+
+def _foam_bsdf(color, dry: bool) -> dict:
+    # A foam bubble's film scatters light many times: mostly diffuse, partly seen through.
+    # Dry foam (drained films, packed) is whiter and more opaque than a wet bubble at the surface.
+    diffuse = 0.8 if dry else 0.45
+    return {
+        "type": "blendbsdf",
+        "weight": 1.0 - diffuse,
+        "bsdf_0": {"type": "diffuse", "reflectance": _rgb(color)},
+        "bsdf_1": {"type": "thindielectric", "int_ior": 1.34, "ext_ior": 1.0},
+    }
+
+
+@dataclass
+class FrameData:
+    surface: Path | None  # the liquid's surface mesh (None: no liquid)
+    bubble_x: np.ndarray
+    bubble_r: np.ndarray
+    bubble_dry: np.ndarray
+    solids: list  # (name, kind, PLY path)
+    floor_z: float
+
+
+def _spheres(prefix: str, x: np.ndarray, r: np.ndarray, bsdf: dict, exterior: dict | None = None) -> dict:
+    out = {}
+    for i in range(len(x)):
+        s = {"type": "sphere", "center": [float(c) for c in x[i]], "radius": float(r[i]), "bsdf": bsdf}
+        if exterior is not None:
+            s["exterior"] = exterior
+        out[f"{prefix}{i}"] = s
+    return out
+
+
+def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size: tuple[int, int], q: Quality, spp: int, env) -> dict:
+    """The Mitsuba scene dict of one layer of one frame."""
+    w, h = size
+    eye, tgt, up = (mi.ScalarPoint3f(*map(float, c)) for c in (cam.position, cam.target, cam.up))
+    sc: dict = {
+        "type": "scene",
+        # Layers hide the environment seen straight from the camera: transparent background.
+        "integrator": {"type": "volpath", "max_depth": q.max_depth, "hide_emitters": layer != "composite"},
+        "sensor": {
+            "type": "perspective",
+            "fov": float(cam.fov),
+            "fov_axis": "x",
+            "to_world": mi.ScalarTransform4f().look_at(origin=eye, target=tgt, up=up),
+            "film": {"type": "hdrfilm", "width": w, "height": h, "pixel_format": "rgba", "rfilter": {"type": "gaussian"}},
+            "sampler": {"type": "independent", "sample_count": int(spp)},
+        },
+        "env": {"type": "envmap", "bitmap": env, "to_world": mi.ScalarTransform4f().rotate(axis=[1, 0, 0], angle=90)},
+        "liquid_medium": {
+            "type": "homogeneous",
+            "albedo": _rgb((0.0, 0.0, 0.0)),
+            # Mitsuba takes an RGB in [0, 1] and a scale.
+            "sigma_t": _rgb(np.divide(look.absorption, max(look.absorption))),
+            "scale": float(max(look.absorption)),
+        },
+    }
+    medium = {"type": "ref", "id": "liquid_medium"}
+    want = {"liquid", "bubbles", "glass"} if layer == "composite" else {layer}
+    if "liquid" in want and frame.surface is not None:
+        sc["liquid"] = {
+            "type": "ply",
+            "filename": str(frame.surface),
+            "bsdf": {"type": "dielectric", "int_ior": look.ior, "ext_ior": 1.0},
+            "interior": medium,
+        }
+    if "bubbles" in want and len(frame.bubble_x):
+        inside = points_inside(mi, frame.surface, frame.bubble_x)
+        x, r = frame.bubble_x, frame.bubble_r
+        if look.in_liquid == "gas":
+            # Gas in liquid: the interface's index ratio is liquid to gas, and the liquid's
+            # absorbing medium surrounds the bubble when the liquid is in the picture.
+            gas = {"type": "dielectric", "int_ior": IOR_GAS, "ext_ior": look.ior}
+            ext = medium if "liquid" in want and frame.surface is not None else None
+            sc.update(_spheres("gas", x[inside], r[inside], gas, ext))
+        else:
+            cream = {"type": "diffuse", "reflectance": _rgb(look.foam)}
+            sc.update(_spheres("gas", x[inside], r[inside], cream))
+        for dry in (True, False):
+            sel = ~inside & (frame.bubble_dry == dry)
+            sc.update(_spheres(f"foam{int(dry)}_", x[sel], r[sel], _foam_bsdf(look.foam, dry)))
+    if "glass" in want:
+        for k, (name, kind, path) in enumerate(frame.solids):
+            if kind in ("glass", "container"):
+                bsdf = {"type": "dielectric", "int_ior": IOR_GLASS, "ext_ior": 1.0}
+            else:
+                bsdf = {"type": "plastic", "diffuse_reflectance": _rgb((0.35, 0.36, 0.38)), "int_ior": 1.5}
+            sc[f"solid{k}"] = {"type": "ply", "filename": str(path), "bsdf": bsdf}
+    if layer == "composite":
+        span = 40.0 * max(1e-3, float(np.linalg.norm(np.subtract(cam.position, cam.target))))
+        sc["floor"] = {
+            "type": "rectangle",
+            "to_world": mi.ScalarTransform4f().translate([float(cam.target[0]), float(cam.target[1]), frame.floor_z]).scale(span),
+            "bsdf": {"type": "diffuse", "reflectance": _rgb((0.06, 0.06, 0.065))},
+        }
+    return sc
+
+
+def _to_png(mi, img, path: Path) -> None:
+    """Linear RGBA render -> sRGB 8-bit PNG with alpha, written atomically."""
+    bmp = mi.Bitmap(img, channel_names=["R", "G", "B", "A"]) if not isinstance(img, mi.Bitmap) else img
+    bmp = bmp.convert(mi.Bitmap.PixelFormat.RGBA, mi.Struct.Type.UInt8, srgb_gamma=True)
+    tmp = path.with_name(f".{path.stem}.partial.png")
+    bmp.write(str(tmp))
+    os.replace(tmp, path)
+
+
+def frame_numbers(run_dir: Path) -> list[int]:
+    return sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_*.ply"))
+
+
+def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segments: int = 160) -> FrameData:
+    from froth.surface import surfaces
+
+    surface = run_dir / f"surface_{k:05d}.ply"
+    if not surface.exists():
+        surfaces(run_dir, str(k), progress=False)
+    has_liquid = surface.exists() and b"element face 0\n" not in surface.read_bytes()[:400]
+    bx, br, bd = np.zeros((0, 3)), np.zeros(0), np.zeros(0, bool)
+    bpath = run_dir / f"bubbles_{k:05d}.ply"
+    if bpath.exists():
+        cols = read_ply(bpath)
+        if len(cols["x"]):
+            bx = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64)
+            br = cols["radius"].astype(np.float64)
+            bd = cols["dry"].astype(bool)
+    solids = []
+    floor = math.inf
+    for i, (name, kind, v, t) in enumerate(scene.solid_meshes(time, segments)):
+        p = tmp / f"solid{i}_{k:05d}.ply"
+        write_mesh_ply(p, v, t)
+        solids.append((name, kind, p))
+        floor = min(floor, float(v[:, 2].min()))
+    if not math.isfinite(floor):
+        floor = 0.0
+    return FrameData(surface if has_liquid else None, bx, br, bd, solids, floor)
+
+
+@dataclass
+class Settings:
+    look: str
+    camera: Camera
+    size: tuple[int, int]
+    spp: int
+    max_depth: int
+
+    def key(self) -> dict:
+        d = asdict(self)
+        d["camera"] = asdict(self.camera)
+        d["size"] = list(self.size)
+        d["camera"]["position"] = list(self.camera.position)
+        d["camera"]["target"] = list(self.camera.target)
+        d["camera"]["up"] = list(self.camera.up)
+        return d
+
+
+def render_dir(run_dir: Path, camera: str) -> Path:
+    return run_dir / ("render" if camera == "default" else f"render-{camera}")
+
+
+def parse_layers(spec: str | None) -> list[str]:
+    if not spec:
+        return list(LAYERS)
+    out = [s.strip() for s in spec.split(",") if s.strip()]
+    bad = [s for s in out if s not in LAYERS]
+    if bad or not out:
+        raise RenderError(f"--layers '{spec}': {', '.join(bad) or 'empty'}: allowed: {', '.join(LAYERS)} (comma separated)")
+    return [l for l in LAYERS if l in out]
+
+
+def render(run_dir, look: str | None = None, layers: str | None = None, preview: bool = False, frames: str | None = None,
+           camera: str | None = None, force: bool = False, progress: bool = True, size: int | None = None,
+           spp: int | None = None, out: str | os.PathLike | None = None) -> list[Path]:
+    """Renders the frames of a run (or `frames`, "A:B") into RUN_DIR/render/LAYER/NNNNN.png
+    (or `out`/LAYER/NNNNN.png); returns the images written."""
+    from froth import _froth
+    from froth.surface import parse_frames
+
+    run_dir = Path(run_dir)
+    if not run_dir.is_dir():
+        raise RenderError(f"{run_dir}: no such run directory")
+    if not (run_dir / "scene.toml").is_file():
+        raise RenderError(f"{run_dir}: no scene.toml (is it a froth run directory? `froth run` writes one)")
+    available = frame_numbers(run_dir)
+    if not available:
+        raise RenderError(f"{run_dir}: no liquid_NNNNN.ply frames (run the scene with ply in output.formats)")
+    want_layers = parse_layers(layers)
+    scene = _froth.load_scene(str(run_dir / "scene.toml"))
+    look = look or scene.look
+    if look not in LOOKS:
+        raise RenderError(f"--look '{look}': allowed: {', '.join(LOOKS)}")
+    q = PREVIEW if preview else FINAL
+    if size is not None and not 16 <= size <= 8192:
+        raise RenderError(f"--size {size}: allowed 16 to 8192 pixels (the image's longer side)")
+    if spp is not None and not 1 <= spp <= 65536:
+        raise RenderError(f"--spp {spp}: allowed 1 to 65536 samples per pixel")
+    mi = _mitsuba()
+    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), camera)
+    settings = Settings(look, cam, image_size(cam, q, size), spp or q.spp, q.max_depth)
+    out_dir = Path(out) if out else render_dir(run_dir, cam.name)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    stamp = out_dir / "settings.json"
+    old = None
+    if stamp.exists():
+        try:
+            old = json.loads(stamp.read_text())
+        except (OSError, ValueError):
+            old = None
+    stale = old is not None and old != settings.key()
+    if stale:
+        # One directory, one set of settings: a video never mixes two looks or sizes.
+        gone = [p for l in LAYERS for p in (out_dir / l).glob("[0-9]*.png")]
+        for p in gone:
+            p.unlink()
+        print(f"froth: {out_dir}: its {len(gone)} images were made with other settings "
+              f"({', '.join(k for k in settings.key() if old.get(k) != settings.key()[k])}); removed, rendering again",
+              file=sys.stderr)
+    tmp_stamp = stamp.with_name(".settings.json.partial")
+    tmp_stamp.write_text(json.dumps(settings.key(), indent=1))
+    os.replace(tmp_stamp, stamp)
+    for l in want_layers:
+        (out_dir / l).mkdir(exist_ok=True)
+    todo = parse_frames(frames, available)
+    if not todo:
+        raise RenderError(f"{run_dir}: no frames in --frames '{frames}' (the run has {available[0]}:{available[-1]})")
+    fps = scene.fps
+    env = studio_envmap(mi)
+    written: list[Path] = []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(todo), unit="frame", file=sys.stderr, desc=f"render {look}")
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="froth-render-") as td:
+        for k in todo:
+            paths = {l: out_dir / l / f"{k:05d}.png" for l in want_layers}
+            if not force and all(p.exists() for p in paths.values()):
+                if bar is not None:
+                    bar.update(1)
+                continue
+            data = load_frame(mi, run_dir, k, scene, k / fps, Path(td))
+            for l, p in paths.items():
+                if bar is not None:
+                    bar.set_postfix_str(f"frame {k}, {l}, {len(data.bubble_x)} bubbles")
+                sc = mi.load_dict(build_scene(mi, data, LOOKS[look], cam, l, settings.size, q, settings.spp, env))
+                img = mi.render(sc, seed=k)
+                _to_png(mi, img, p)
+                written.append(p)
+            for _, _, sp in data.solids:
+                sp.unlink(missing_ok=True)
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    return written
