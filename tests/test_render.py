@@ -75,7 +75,7 @@ def test_composite_is_neither_black_nor_blown_out(rendered):
     assert np.all(c[..., 3] > 0.99)  # the composite is opaque: floor and environment behind
 
 
-def camera_rays_hit(run_dir, frame, size):
+def camera_rays_hit(run_dir, frame, size, tmp):
     """Which pixels' centre rays hit the frame's liquid surface (Mitsuba's own camera)."""
     import mitsuba as mi
 
@@ -85,7 +85,7 @@ def camera_rays_hit(run_dir, frame, size):
     mi = _mitsuba()
     scene = _froth.load_scene(str(run_dir / "scene.toml"))
     cam = scene_camera(scene, scene.solid_meshes(0.0, 16), None)
-    data = load_frame(mi, run_dir, frame, scene, frame / scene.fps, run_dir)
+    data = load_frame(mi, run_dir, frame, scene, frame / scene.fps, tmp)
     sc = mi.load_dict(build_scene(mi, data, _look(), cam, "liquid", size, FINAL, 1, studio_envmap(mi, 32)))
     sensor = sc.sensors()[0]
     w, h = size
@@ -103,11 +103,11 @@ def _look():
     return LOOKS["ale"]
 
 
-def test_liquid_layer_is_empty_where_there_is_no_liquid(rendered):
+def test_liquid_layer_is_empty_where_there_is_no_liquid(rendered, tmp_path):
     out, _ = rendered
     liquid = rgba(out / "render" / "liquid" / "00002.png")
     h, w = liquid.shape[:2]
-    hit, _ = camera_rays_hit(out, 2, (w, h))
+    hit, _ = camera_rays_hit(out, 2, (w, h), tmp_path)
     assert 0.05 < hit.mean() < 0.8, hit.mean()
     # Away from the silhouette (the pixel filter spreads it by a pixel or so):
     near = np.zeros_like(hit)
@@ -123,7 +123,7 @@ def test_liquid_layer_is_empty_where_there_is_no_liquid(rendered):
     assert far_inside.any() and np.all(alpha[far_inside] > 0.9), alpha[far_inside].min()
 
 
-def test_composite_differs_from_the_liquid_layer_where_bubbles_are(rendered):
+def test_composite_differs_from_the_liquid_layer_where_bubbles_are(rendered, tmp_path):
     """The bubbles change the composite where they are and barely elsewhere: the composite
     without bubbles (same seed) differs from the one with bubbles mostly at bubble pixels."""
     import mitsuba as mi
@@ -143,7 +143,7 @@ def test_composite_differs_from_the_liquid_layer_where_bubbles_are(rendered):
     mi = _mitsuba()
     scene = _froth.load_scene(str(out / "scene.toml"))
     cam = scene_camera(scene, scene.solid_meshes(0.0, 16), None)
-    data = load_frame(mi, out, 2, scene, 0.1, out)
+    data = load_frame(mi, out, 2, scene, 0.1, tmp_path)
     assert len(data.bubble_x) > 5
     env = studio_envmap(mi)
 
@@ -245,8 +245,8 @@ def test_points_inside_a_surface_and_bubbles_on_it_are_not_swallowed():
     import tempfile
     from pathlib import Path
 
-    from froth.render import _mitsuba, points_inside, write_mesh_ply
-    from froth.surface import reconstruct
+    from froth.render import _mitsuba, points_inside
+    from froth.surface import mesh_ply_bytes, reconstruct
 
     r = 0.002
     g = np.arange(20) * 2 * r + r  # particles fill [0, 0.08]^3
@@ -255,7 +255,7 @@ def test_points_inside_a_surface_and_bubbles_on_it_are_not_swallowed():
     mi = _mitsuba()
     with tempfile.TemporaryDirectory() as td:
         p = Path(td) / "s.ply"
-        write_mesh_ply(p, v, t)
+        p.write_bytes(mesh_ply_bytes(v, t))
         xy = np.random.default_rng(1).uniform(0.01, 0.07, (200, 2))
         above = np.column_stack([xy, np.full(200, 0.08 + 0.5 * r)])
         below = np.column_stack([xy, np.full(200, 0.08 - 1.0 * r)])
@@ -265,3 +265,39 @@ def test_points_inside_a_surface_and_bubbles_on_it_are_not_swallowed():
         assert points_inside(mi, p, below).all()
         assert points_inside(mi, p, deep).all()
         assert not points_inside(mi, p, outside).any()
+
+
+def test_liquid_surface_is_pulled_out_of_the_glass(tmp_path, write_scene):
+    """Surface vertices inside the mug's wall (inner radius 40 mm, base 15 mm) or within the
+    gap of it go to the gap inside the wall; vertices in the open liquid stay where they are."""
+    from froth import _froth
+
+    scene = _froth.load_scene(str(write_scene(TINY)))
+    gap = 2.5e-4
+    pts = np.array([
+        [0.0402, 0.0, 0.08],   # in the side wall
+        [0.0, -0.0399, 0.05],  # in the liquid, within the gap of the wall
+        [0.0, 0.0, 0.0148],    # in the base
+        [0.01, 0.02, 0.05],    # in the liquid
+    ])
+    out = scene.push_out_of_solids(pts, 0.0, gap)
+    assert math.isclose(math.hypot(*out[0, :2]), 0.040 - gap, abs_tol=1e-9) and out[0, 2] == 0.08
+    assert math.isclose(math.hypot(*out[1, :2]), 0.040 - gap, abs_tol=1e-9)
+    assert math.isclose(out[2, 2], 0.015 + gap, abs_tol=1e-9)
+    assert np.array_equal(out[3], pts[3])
+
+
+def test_a_truncated_frame_is_named_not_a_traceback(rendered, tmp_path):
+    import shutil
+
+    out, _ = rendered
+    run = tmp_path / "run"
+    shutil.copytree(out, run, ignore=shutil.ignore_patterns("render", "small", "*.mp4"))
+    b = run / "bubbles_00001.ply"
+    b.write_bytes(b.read_bytes()[:-40])
+    rc, _, err = froth_cmd("render", run, "--preview", "--size", "32", "--spp", "1", "--frames", "1", "--quiet")
+    assert rc == 2 and "bubbles_00001.ply" in err and "truncated" in err and "Traceback" not in err, err
+    s = run / "surface_00002.ply"
+    s.write_bytes(s.read_bytes()[:300])
+    rc, _, err = froth_cmd("render", run, "--preview", "--size", "32", "--spp", "1", "--frames", "2", "--quiet")
+    assert rc == 2 and "surface_00002.ply" in err and "--force" in err and "Traceback" not in err, err

@@ -76,13 +76,13 @@ def parser() -> argparse.ArgumentParser:
     rd.add_argument("--size", type=_positive_int, help="pixels of the image's longer side (default 960; preview 320)")
     rd.add_argument("--spp", type=_positive_int, help="samples per pixel (default 128; preview 12)")
     rd.add_argument("--force", action="store_true", help="render frames that already have images")
-    rd.add_argument("--out", help="write the layers under this directory (default: RUN_DIR/render, or RUN_DIR/render-CAMERA)")
+    rd.add_argument("--out", help="write the layers under this directory (default: RUN_DIR/render, with --camera RUN_DIR/render-NAME)")
     rd.add_argument("--quiet", action="store_true", help="no progress bar")
 
     vd = sub.add_parser("video", help="an MP4 of a run's rendered frames, at the scene's frame rate")
     vd.add_argument("run_dir", help="a run directory rendered by `froth render`")
     vd.add_argument("--layer", default="composite", help="which layer's frames (default: composite)")
-    vd.add_argument("--camera", default="default", help="which camera's frames (default: the default camera)")
+    vd.add_argument("--camera", help="the frames rendered with `froth render --camera NAME` (default: those without --camera)")
     vd.add_argument("--out", help="the MP4 file (default: RUN_DIR/LAYER.mp4)")
     vd.add_argument("--fps", type=_positive_float, help="frame rate (default: the scene's simulation.fps)")
 
@@ -145,7 +145,8 @@ def main(argv: list[str] | None = None) -> int:
             except RunDirError as e:
                 print(f"froth: {e}", file=sys.stderr)
                 return EXIT_SCENE
-            print(f"froth: {len(done)} images written to {args.run_dir}")
+            where = done[0].parents[1] if done else (args.out or args.run_dir)
+            print(f"froth: {len(done)} images written to {where}")
             return 0
         if args.command == "video":
             from froth.frames import RunDirError

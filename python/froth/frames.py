@@ -31,7 +31,10 @@ def read_ply(path: Path) -> dict[str, np.ndarray]:
             if parts[1] not in _PLY_TYPES:
                 raise RunDirError(f"{path}: property type '{parts[1]}' is not one froth writes")
             fields.append((parts[2], _PLY_TYPES[parts[1]]))
-    arr = np.frombuffer(data, dtype=np.dtype(fields), count=n, offset=end + len(b"end_header\n"))
+    try:
+        arr = np.frombuffer(data, dtype=np.dtype(fields), count=n, offset=end + len(b"end_header\n"))
+    except ValueError:
+        raise RunDirError(f"{path}: shorter than its header says ({n} vertices): a truncated file") from None
     return {name: arr[name] for name, _ in fields}
 
 

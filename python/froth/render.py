@@ -41,11 +41,15 @@ from pathlib import Path
 import numpy as np
 
 from froth.frames import RunDirError, read_ply
+from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
 LAYERS = ("liquid", "bubbles", "glass", "composite")
 VARIANT = "scalar_rgb"
 
 IOR_GAS = 1.000293
+# Liquid surface to solid surface [m]: over Mitsuba's self-intersection offset (about 1e-4 of
+# the scene's scale), so the two interfaces stay apart.
+WALL_GAP = 2.5e-4
 IOR_GLASS = 1.5
 
 
@@ -180,19 +184,6 @@ def studio_envmap(mi, width: int = 256) -> object:
     return mi.Bitmap(img)
 
 
-def write_mesh_ply(path: Path, v: np.ndarray, t: np.ndarray) -> None:
-    """A binary PLY of a triangle mesh (no normals: Mitsuba smooths them per vertex)."""
-    header = (
-        "ply\nformat binary_little_endian 1.0\n"
-        f"element vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\n"
-        f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n"
-    ).encode()
-    faces = np.zeros(len(t), dtype=[("n", "u1"), ("i", "<i4", (3,))])
-    faces["n"] = 3
-    faces["i"] = t
-    path.write_bytes(header + np.ascontiguousarray(v, dtype="<f4").tobytes() + faces.tobytes())
-
-
 def points_inside(mi, surface: Path | None, x: np.ndarray) -> np.ndarray:
     """Whether each point of `x` is inside the closed mesh in `surface`: odd crossings of a ray."""
     inside = np.zeros(len(x), dtype=bool)
@@ -309,7 +300,7 @@ def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size:
             if kind in ("glass", "container"):
                 bsdf = {"type": "dielectric", "int_ior": IOR_GLASS, "ext_ior": 1.0}
             else:
-                bsdf = {"type": "plastic", "diffuse_reflectance": _rgb((0.35, 0.36, 0.38)), "int_ior": 1.5}
+                bsdf = {"type": "plastic", "diffuse_reflectance": _rgb((0.55, 0.56, 0.58)), "int_ior": 1.5}
             sc[f"solid{k}"] = {"type": "ply", "filename": str(path), "bsdf": bsdf}
     if layer == "composite":
         span = 40.0 * max(1e-3, float(np.linalg.norm(np.subtract(cam.position, cam.target))))
@@ -335,12 +326,13 @@ def frame_numbers(run_dir: Path) -> list[int]:
 
 
 def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segments: int = 160) -> FrameData:
-    from froth.surface import surfaces
-
     surface = run_dir / f"surface_{k:05d}.ply"
     if not surface.exists():
         surfaces(run_dir, str(k), progress=False)
-    has_liquid = surface.exists() and b"element face 0\n" not in surface.read_bytes()[:400]
+    has_liquid = False
+    if surface.exists():
+        with surface.open("rb") as f:
+            has_liquid = b"element face 0\n" not in f.read(400)
     bx, br, bd = np.zeros((0, 3)), np.zeros(0), np.zeros(0, bool)
     bpath = run_dir / f"bubbles_{k:05d}.ply"
     if bpath.exists():
@@ -349,11 +341,19 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segment
             bx = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64)
             br = cols["radius"].astype(np.float64)
             bd = cols["dry"].astype(bool)
+    if has_liquid and scene.solid_meshes(time, 3):
+        # The reconstructed surface reaches a little past the particles, into a glass wall: pull
+        # it back to WALL_GAP outside the solids, so that liquid and glass never overlap (two
+        # overlapping dielectrics confuse which medium a ray is in).
+        v, t, n = read_mesh_ply(surface, normals=True)
+        surface = tmp / f"liquid_at_walls_{k:05d}.ply"
+        surface.write_bytes(mesh_ply_bytes(scene.push_out_of_solids(v, time, WALL_GAP), t, n))
     solids = []
     floor = math.inf
     for i, (name, kind, v, t) in enumerate(scene.solid_meshes(time, segments)):
         p = tmp / f"solid{i}_{k:05d}.ply"
-        write_mesh_ply(p, v, t)
+        # No normals: Mitsuba smooths them per vertex, within each profile edge's rings.
+        p.write_bytes(mesh_ply_bytes(v, t))
         solids.append((name, kind, p))
         floor = min(floor, float(v[:, 2].min()))
     if not math.isfinite(floor):
@@ -379,8 +379,10 @@ class Settings:
         return d
 
 
-def render_dir(run_dir: Path, camera: str) -> Path:
-    return run_dir / ("render" if camera == "default" else f"render-{camera}")
+def render_dir(run_dir: Path, camera: str | None) -> Path:
+    """Where a camera's layers go: `render/` for the default camera (no --camera), else
+    `render-NAME/`."""
+    return run_dir / ("render" if not camera else f"render-{camera}")
 
 
 def parse_layers(spec: str | None) -> list[str]:
@@ -399,7 +401,6 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
     """Renders the frames of a run (or `frames`, "A:B") into RUN_DIR/render/LAYER/NNNNN.png
     (or `out`/LAYER/NNNNN.png); returns the images written."""
     from froth import _froth
-    from froth.surface import parse_frames
 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
@@ -419,10 +420,13 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
         raise RenderError(f"--size {size}: allowed 16 to 8192 pixels (the image's longer side)")
     if spp is not None and not 1 <= spp <= 65536:
         raise RenderError(f"--spp {spp}: allowed 1 to 65536 samples per pixel")
+    todo = parse_frames(frames, available)
+    if not todo:
+        raise RenderError(f"{run_dir}: no frames in --frames '{frames}' (the run has {available[0]}:{available[-1]})")
     mi = _mitsuba()
     cam = scene_camera(scene, scene.solid_meshes(0.0, 16), camera)
     settings = Settings(look, cam, image_size(cam, q, size), spp or q.spp, q.max_depth)
-    out_dir = Path(out) if out else render_dir(run_dir, cam.name)
+    out_dir = Path(out) if out else render_dir(run_dir, camera)
     out_dir.mkdir(parents=True, exist_ok=True)
     stamp = out_dir / "settings.json"
     old = None
@@ -445,9 +449,6 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
     os.replace(tmp_stamp, stamp)
     for l in want_layers:
         (out_dir / l).mkdir(exist_ok=True)
-    todo = parse_frames(frames, available)
-    if not todo:
-        raise RenderError(f"{run_dir}: no frames in --frames '{frames}' (the run has {available[0]}:{available[-1]})")
     fps = scene.fps
     env = studio_envmap(mi)
     written: list[Path] = []
@@ -468,13 +469,18 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
             data = load_frame(mi, run_dir, k, scene, k / fps, Path(td))
             for l, p in paths.items():
                 if bar is not None:
-                    bar.set_postfix_str(f"frame {k}, {l}, {len(data.bubble_x)} bubbles")
-                sc = mi.load_dict(build_scene(mi, data, LOOKS[look], cam, l, settings.size, q, settings.spp, env))
-                img = mi.render(sc, seed=k)
+                    bar.set_postfix_str(f"t {k / fps:.3f} s, frame {k}, {l}, {len(data.bubble_x)} bubbles")
+                try:
+                    sc = mi.load_dict(build_scene(mi, data, LOOKS[look], cam, l, settings.size, q, settings.spp, env))
+                    img = mi.render(sc, seed=k)
+                except RuntimeError as e:
+                    raise RenderError(f"{run_dir}: frame {k}, layer {l}: Mitsuba could not render it: {e}") from None
                 _to_png(mi, img, p)
                 written.append(p)
             for _, _, sp in data.solids:
                 sp.unlink(missing_ok=True)
+            if data.surface is not None and data.surface.parent == Path(td):
+                data.surface.unlink(missing_ok=True)
             if bar is not None:
                 bar.update(1)
     if bar is not None:

@@ -58,30 +58,38 @@ def reconstruct(x: np.ndarray, particle_radius: float) -> tuple[np.ndarray, np.n
     return v, t, n
 
 
-def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> bytes:
-    """Binary little-endian PLY of a triangle mesh with vertex normals."""
+def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None) -> bytes:
+    """Binary little-endian PLY of a triangle mesh, with vertex normals `n` if given."""
     header = (
-        "ply\nformat binary_little_endian 1.0\ncomment froth liquid surface, SI units\n"
+        "ply\nformat binary_little_endian 1.0\ncomment froth mesh, SI units\n"
         f"element vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\n"
-        "property float nx\nproperty float ny\nproperty float nz\n"
-        f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n"
+        + ("property float nx\nproperty float ny\nproperty float nz\n" if n is not None else "")
+        + f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n"
     ).encode()
-    verts = np.hstack([v, n]).astype("<f4").tobytes()
+    verts = (np.hstack([v, n]) if n is not None else np.asarray(v)).astype("<f4").tobytes()
     faces = np.zeros(len(t), dtype=[("n", "u1"), ("i", "<i4", (3,))])
     faces["n"] = 3
     faces["i"] = t
     return header + verts + faces.tobytes()
 
 
-def read_mesh_ply(path: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices and triangles of a surface written by `mesh_ply_bytes`."""
+def read_mesh_ply(path: Path, normals: bool = False):
+    """Vertices and triangles (and with `normals`, the vertex normals) of a surface written by
+    `mesh_ply_bytes`."""
     data = path.read_bytes()
-    end = data.index(b"end_header\n") + len(b"end_header\n")
-    head = data[:end].decode().splitlines()
-    nv = int(next(h for h in head if h.startswith("element vertex")).split()[2])
-    nf = int(next(h for h in head if h.startswith("element face")).split()[2])
-    verts = np.frombuffer(data, dtype="<f4", count=nv * 6, offset=end).reshape(nv, 6)
-    faces = np.frombuffer(data, dtype=[("n", "u1"), ("i", "<i4", (3,))], count=nf, offset=end + nv * 24)
+    try:
+        end = data.index(b"end_header\n") + len(b"end_header\n")
+        head = data[:end].decode().splitlines()
+        nv = int(next(h for h in head if h.startswith("element vertex")).split()[2])
+        nf = int(next(h for h in head if h.startswith("element face")).split()[2])
+        if sum(h.startswith("property float") for h in head) != 6:
+            raise ValueError("not x, y, z, nx, ny, nz")
+        verts = np.frombuffer(data, dtype="<f4", count=nv * 6, offset=end).reshape(nv, 6)
+        faces = np.frombuffer(data, dtype=[("n", "u1"), ("i", "<i4", (3,))], count=nf, offset=end + nv * 24)
+    except (ValueError, StopIteration, UnicodeDecodeError) as e:
+        raise RunDirError(f"{path}: not a surface mesh written by `froth surface` ({e or 'truncated'}); make it again with --force") from None
+    if normals:
+        return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64), verts[:, 3:].astype(np.float64)
     return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64)
 
 

@@ -27,7 +27,7 @@ def scene_fps(run_dir: Path) -> float:
         raise RunDirError(f"{run_dir}: cannot read the frame rate from scene.toml ({e})") from None
 
 
-def video(run_dir, layer: str = "composite", camera: str = "default", out=None, fps: float | None = None) -> tuple[Path, int]:
+def video(run_dir, layer: str = "composite", camera: str | None = None, out=None, fps: float | None = None) -> tuple[Path, int]:
     """Encodes the rendered frames of `layer`; returns the file and its frame count."""
     import imageio_ffmpeg
     from PIL import Image
@@ -47,7 +47,7 @@ def video(run_dir, layer: str = "composite", camera: str = "default", out=None, 
     if not (rate > 0 and np.isfinite(rate)):
         raise RunDirError(f"frame rate {rate}: must be a positive number of frames per second")
     size = Image.open(frames[0]).size
-    out = Path(out) if out else run_dir / (f"{layer}.mp4" if camera == "default" else f"{layer}-{camera}.mp4")
+    out = Path(out) if out else run_dir / (f"{layer}-{camera}.mp4" if camera else f"{layer}.mp4")
     tmp = out.with_name(f".{out.stem}.partial.mp4")
     writer = imageio_ffmpeg.write_frames(str(tmp), size, fps=rate, codec="libx264", pix_fmt_out="yuv420p",
                                          quality=8, macro_block_size=1, ffmpeg_log_level="error")

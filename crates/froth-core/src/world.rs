@@ -29,7 +29,6 @@ use crate::nucleation::{self, Sites};
 use crate::params::{PressureSolver, WorldParams};
 use crate::random::{self, stream};
 use crate::reduce;
-use crate::solids::volume::VolumeTables;
 use crate::solids::Solids;
 use crate::transfer;
 use crate::FrothError;
@@ -161,9 +160,7 @@ impl World {
             })?;
         let pool = std::sync::Arc::new(pool);
         let (solids, grid) = pool.install(|| -> Result<_, FrothError> {
-            let tables = VolumeTables::new(&kernel, spacing, particle_volume);
-            let octant = crate::solids::box_volume::OctantTable::new(&kernel);
-            let solids = Solids::new(&params.solids, tables, octant, spacing, 0.0)
+            let solids = Solids::for_liquid(&params.solids, &params.liquid, 0.0)
                 .map_err(FrothError::Setup)?;
             let grid = Grid::new(params.domain_min, params.domain_max, kernel.support())
                 .map_err(|e| FrothError::Setup(e.0))?;

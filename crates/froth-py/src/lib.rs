@@ -95,6 +95,39 @@ impl Scene {
             .map(|c| (c.name.clone(), c.position, c.target, c.up, c.fov))
             .collect()
     }
+    /// `points` (N, 3) [m] moved out of the solids posed at time `time` [s]: each point inside
+    /// a solid goes to its surface along the distance field's normal, plus `gap` [m].
+    #[pyo3(signature = (points, time = 0.0, gap = 0.0))]
+    fn push_out_of_solids<'py>(
+        &self,
+        py: Python<'py>,
+        points: numpy::PyReadonlyArray2<'py, f64>,
+        time: f64,
+        gap: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let params = froth_scene::build(&self.inner, 1, None)
+            .map_err(|e| SceneError::new_err(e.to_string()))?;
+        let solids = froth_core::solids::Solids::for_liquid(&params.solids, &params.liquid, time)
+            .map_err(SceneError::new_err)?;
+        let a = points.as_array();
+        if a.ncols() != 3 {
+            return Err(PyValueError::new_err(format!(
+                "points must be (N, 3), got (N, {})",
+                a.ncols()
+            )));
+        }
+        let mut out: Vec<glam::DVec3> = a
+            .rows()
+            .into_iter()
+            .map(|r| glam::DVec3::new(r[0], r[1], r[2]))
+            .collect();
+        py.detach(|| {
+            for x in &mut out {
+                solids.push_out_by(x, gap);
+            }
+        });
+        Ok(array3(py, &out))
+    }
     /// Every solid's closed surface at time `time` [s], in world coordinates, as
     /// (name, shape, vertices (N, 3) [m], triangles (M, 3)); shape is "glass", "container",
     /// "box" or "mesh". `segments`: facets around a glass's axis.

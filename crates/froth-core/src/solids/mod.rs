@@ -273,6 +273,20 @@ pub struct Solids {
 }
 
 impl Solids {
+    /// The solids as a liquid of parameters `lp` sees them, posed at time `t0`.
+    pub fn for_liquid(
+        params: &[SolidParams],
+        lp: &crate::params::LiquidParams,
+        t0: f64,
+    ) -> Result<Self, String> {
+        let kernel = crate::kernel::Kernel::new(lp.kernel, lp.support());
+        let spacing = lp.spacing();
+        let particle_volume = crate::liquid::lattice_volume(&kernel, spacing);
+        let tables = VolumeTables::new(&kernel, spacing, particle_volume);
+        let octant = OctantTable::new(&kernel);
+        Solids::new(params, tables, octant, spacing, t0)
+    }
+
     pub fn new(
         params: &[SolidParams],
         tables: VolumeTables,
@@ -449,6 +463,27 @@ impl Solids {
                     if vn < 0.0 {
                         *v -= n * vn;
                     }
+                    moved = true;
+                }
+            }
+        }
+        moved
+    }
+
+    /// Moves `x` out of every solid it is in (or within `gap` of) to `gap` outside its surface,
+    /// along the distance field's normal. For pictures: a reconstructed liquid surface that
+    /// reaches into a glass wall is pulled back to the wall.
+    pub fn push_out_by(&self, x: &mut DVec3, gap: f64) -> bool {
+        let mut moved = false;
+        for b in &self.bodies {
+            let xl = b.to_local(*x);
+            if xl.cmplt(b.lo).any() || xl.cmpgt(b.hi).any() {
+                continue;
+            }
+            for p in &b.primitives {
+                let d = p.distance(b.to_local(*x));
+                if d.phi < gap {
+                    *x += b.pose.1 * d.normal * (gap - d.phi);
                     moved = true;
                 }
             }
