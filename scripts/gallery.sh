@@ -2,7 +2,7 @@
 # Makes the pictures of docs/gallery/ with froth's own commands: the preview ale, stout and
 # tank runs (simulated unless their last frame is there), rendered at 400 px and 64 samples
 # per pixel at four times each, the ale's four layers at t = 2 s, and the ale's plots.
-# About 15 minutes on a 2-core machine, most of it the three simulations.
+# About 15 minutes on a 2-core machine, most of it the three simulations (docs/gallery/README.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

@@ -47,7 +47,7 @@ def rendered(tmp_path_factory):
     out = d / "run"
     rc, _, err = froth_cmd("run", scene, "--out", out, "--quiet")
     assert rc == 0, err
-    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64", "--spp", "4", "--quiet")
+    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet")
     assert rc == 0, err
     return out, stdout
 
@@ -63,7 +63,7 @@ def test_every_layer_of_every_frame_is_an_rgba_png(rendered):
         names = sorted(p.name for p in (out / "render" / layer).glob("*.png"))
         assert names == ["00000.png", "00001.png", "00002.png"], (layer, names)
         im = Image.open(out / "render" / layer / "00002.png")
-        assert im.mode == "RGBA" and max(im.size) == 64, (im.mode, im.size)
+        assert im.mode == "RGBA" and im.size == (64, 64), (im.mode, im.size)
 
 
 def test_composite_is_neither_black_nor_blown_out(rendered):
@@ -84,7 +84,7 @@ def camera_rays_hit(run_dir, frame, size, tmp):
 
     mi = _mitsuba()
     scene = _froth.load_scene(str(run_dir / "scene.toml"))
-    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), None)
+    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), None, size[0] / size[1])
     data = load_frame(mi, run_dir, frame, scene, frame / scene.fps, tmp)
     sc = mi.load_dict(build_scene(mi, data, _look(), cam, "liquid", size, FINAL, 1, studio_envmap(mi, 32)))
     sensor = sc.sensors()[0]
@@ -142,7 +142,7 @@ def test_composite_differs_from_the_liquid_layer_where_bubbles_are(rendered, tmp
 
     mi = _mitsuba()
     scene = _froth.load_scene(str(out / "scene.toml"))
-    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), None)
+    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), None, w / h)
     data = load_frame(mi, out, 2, scene, 0.1, tmp_path)
     assert len(data.bubble_x) > 5
     env = studio_envmap(mi)
@@ -174,19 +174,19 @@ def test_video_has_a_frame_per_rendered_frame(rendered):
 
 def test_rerender_skips_done_frames_and_force_redoes_them(rendered):
     out, _ = rendered
-    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64", "--spp", "4", "--quiet")
+    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet")
     assert rc == 0 and "0 images written" in stdout, (stdout, err)
-    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64", "--spp", "4", "--quiet",
+    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet",
                                 "--force", "--frames", "1", "--layers", "glass,liquid")
     assert rc == 0 and "2 images written" in stdout, (stdout, err)
     # Other settings (here the look) make the images stale: all are removed, the asked ones
     # rendered again.
-    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64", "--spp", "4", "--quiet",
+    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet",
                                 "--frames", "0:1", "--layers", "liquid", "--look", "stout")
     assert rc == 0 and "2 images written" in stdout and "12 images were made with other settings (look)" in err, (stdout, err)
     assert sorted(p.name for p in (out / "render").rglob("*.png")) == ["00000.png", "00001.png"]
     stout = rgba(out / "render" / "liquid" / "00001.png")
-    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64", "--spp", "4", "--quiet",
+    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet",
                                 "--frames", "0:1", "--layers", "liquid")
     assert rc == 0 and "2 images written" in stdout, (stdout, err)
     ale = rgba(out / "render" / "liquid" / "00001.png")
@@ -194,7 +194,8 @@ def test_rerender_skips_done_frames_and_force_redoes_them(rendered):
     rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "32", "--spp", "2", "--quiet",
                                 "--frames", "2", "--layers", "bubbles", "--out", out / "small")
     assert rc == 0 and "1 images written" in stdout, (stdout, err)
-    assert max(Image.open(out / "small" / "bubbles" / "00002.png").size) == 32
+    # N is the longer side; the mug's frame is portrait.
+    assert Image.open(out / "small" / "bubbles" / "00002.png").size == (20, 32)
     assert (out / "render" / "liquid" / "00001.png").exists()
     inside = (ale[..., 3] > 0.9) & (stout[..., 3] > 0.9)
     # Stout is darker than ale.
@@ -209,6 +210,7 @@ def test_bad_requests_say_what_is_allowed(rendered, tmp_path):
         (("render", out, "--camera", "top"), "allowed: default"),
         (("render", out, "--frames", "7:9"), "no frames in --frames"),
         (("render", out, "--size", "8"), "allowed 16 to 8192"),
+        (("render", out, "--size", "64y64"), "not N or WxH"),
         (("video", tmp_path), "no rendered frames"),
         (("video", out, "--layer", "foam"), "allowed: liquid"),
     ]

@@ -1,7 +1,9 @@
 """froth: a physically based simulator of bubbling and frothing liquids.
 
 The engine is Rust (``froth._froth``); this package is its Python front: the ``froth`` command,
-scene loading, runs with progress and frame output, and benchmarks. Units are SI throughout.
+scene loading, runs with progress and frame output, and benchmarks; the submodules
+``froth.surface``, ``froth.render``, ``froth.video`` and ``froth.plot`` make the pictures of a run
+directory. Units are SI throughout.
 """
 
 from froth._froth import Scene, SceneError, SimulationError, World, load_scene  # noqa: F401

@@ -73,7 +73,7 @@ def parser() -> argparse.ArgumentParser:
     rd.add_argument("--preview", action="store_true", help="fast: a small image (320 px) and 12 samples per pixel")
     rd.add_argument("--frames", help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
     rd.add_argument("--camera", help="a camera of the scene's [[render.camera]] (default: its first, else a side view)")
-    rd.add_argument("--size", type=_positive_int, help="pixels of the image's longer side (default 960; preview 320)")
+    rd.add_argument("--size", help="N: pixels of the image's longer side (default 960; preview 320), or WxH")
     rd.add_argument("--spp", type=_positive_int, help="samples per pixel (default 128; preview 12)")
     rd.add_argument("--force", action="store_true", help="render frames that already have images")
     rd.add_argument("--out", help="write the layers under this directory (default: RUN_DIR/render, with --camera RUN_DIR/render-NAME)")

@@ -113,8 +113,9 @@ def _mitsuba():
     return mi
 
 
-def default_camera(meshes: list, aspect_limits=(0.62, 1.9), elevation_deg: float = 12.0) -> Camera:
-    """A side view (from -y) that fits the glasses and tanks (or every solid) in the frame."""
+def default_camera(meshes: list, aspect: float | None = None, aspect_limits=(0.62, 1.9), elevation_deg: float = 12.0) -> Camera:
+    """A side view (from -y) that fits the glasses and tanks (or every solid) in the frame; the
+    image's `aspect` (width / height) follows their shape unless given."""
     pick = [v for _, kind, v, _ in meshes if kind in ("glass", "container")] or [v for _, _, v, _ in meshes]
     if not pick:
         raise RenderError("the scene has no solid to frame; give a [[render.camera]] in the scene file")
@@ -123,7 +124,8 @@ def default_camera(meshes: list, aspect_limits=(0.62, 1.9), elevation_deg: float
     c = 0.5 * (lo + hi)
     size = hi - lo
     w, h, depth = float(size[0]), float(size[2]), float(size[1])
-    aspect = float(np.clip(w / h, *aspect_limits)) if h > 0 else 1.0
+    if aspect is None:
+        aspect = float(np.clip(w / h, *aspect_limits)) if h > 0 else 1.0
     fov = 28.0
     th = math.tan(math.radians(fov) / 2)
     tv = th / aspect
@@ -134,9 +136,9 @@ def default_camera(meshes: list, aspect_limits=(0.62, 1.9), elevation_deg: float
     return Camera("default", tuple(pos), tuple(c), (0.0, 0.0, 1.0), fov, aspect)
 
 
-def scene_camera(scene, meshes, name: str | None) -> Camera:
+def scene_camera(scene, meshes, name: str | None, aspect: float | None = None) -> Camera:
     cams = scene.cameras()
-    auto = default_camera(meshes)
+    auto = default_camera(meshes, aspect)
     if name in (None, "", "default") and not cams:
         return auto
     if name in (None, ""):
@@ -150,8 +152,24 @@ def scene_camera(scene, meshes, name: str | None) -> Camera:
     raise RenderError(f"--camera '{name}': the scene has no such camera; allowed: {allowed}")
 
 
+def parse_size(size) -> tuple[int, int] | int | None:
+    """`--size`: N (the longer side; the other follows the camera) or WxH, in pixels."""
+    if size is None or isinstance(size, (int, tuple)):
+        parts = size if isinstance(size, tuple) else ((size,) if size is not None else ())
+    else:
+        try:
+            parts = tuple(int(x) for x in str(size).lower().split("x"))
+        except ValueError:
+            raise RenderError(f"--size '{size}': not N or WxH in pixels (e.g. 960 or 1920x1080)") from None
+    if not parts:
+        return None
+    if len(parts) > 2 or not all(16 <= p <= 8192 for p in parts):
+        raise RenderError(f"--size '{size}': allowed 16 to 8192 pixels, as N (the longer side) or WxH")
+    return parts if len(parts) == 2 else parts[0]
+
+
 def image_size(cam: Camera, q: Quality, long_edge: int | None = None) -> tuple[int, int]:
-    """Width and height in pixels, both even (H.264 needs even sizes)."""
+    """Width and height in pixels for a longer side, both even (H.264 needs even sizes)."""
     L = long_edge or q.long_edge
     if cam.aspect >= 1:
         w, h = L, L / cam.aspect
@@ -396,7 +414,7 @@ def parse_layers(spec: str | None) -> list[str]:
 
 
 def render(run_dir, look: str | None = None, layers: str | None = None, preview: bool = False, frames: str | None = None,
-           camera: str | None = None, force: bool = False, progress: bool = True, size: int | None = None,
+           camera: str | None = None, force: bool = False, progress: bool = True, size: int | str | None = None,
            spp: int | None = None, out: str | os.PathLike | None = None) -> list[Path]:
     """Renders the frames of a run (or `frames`, "A:B") into RUN_DIR/render/LAYER/NNNNN.png
     (or `out`/LAYER/NNNNN.png); returns the images written."""
@@ -416,16 +434,16 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
     if look not in LOOKS:
         raise RenderError(f"--look '{look}': allowed: {', '.join(LOOKS)}")
     q = PREVIEW if preview else FINAL
-    if size is not None and not 16 <= size <= 8192:
-        raise RenderError(f"--size {size}: allowed 16 to 8192 pixels (the image's longer side)")
+    size = parse_size(size)
     if spp is not None and not 1 <= spp <= 65536:
         raise RenderError(f"--spp {spp}: allowed 1 to 65536 samples per pixel")
     todo = parse_frames(frames, available)
     if not todo:
         raise RenderError(f"{run_dir}: no frames in --frames '{frames}' (the run has {available[0]}:{available[-1]})")
     mi = _mitsuba()
-    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), camera)
-    settings = Settings(look, cam, image_size(cam, q, size), spp or q.spp, q.max_depth)
+    wh = size if isinstance(size, tuple) else None
+    cam = scene_camera(scene, scene.solid_meshes(0.0, 16), camera, wh[0] / wh[1] if wh else None)
+    settings = Settings(look, cam, wh or image_size(cam, q, size), spp or q.spp, q.max_depth)
     out_dir = Path(out) if out else render_dir(run_dir, camera)
     out_dir.mkdir(parents=True, exist_ok=True)
     stamp = out_dir / "settings.json"

@@ -47,9 +47,11 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
     if not (rate > 0 and np.isfinite(rate)):
         raise RunDirError(f"frame rate {rate}: must be a positive number of frames per second")
     size = Image.open(frames[0]).size
+    # yuv420p needs even sizes: an odd image gets one more row or column of background.
+    even = (size[0] + size[0] % 2, size[1] + size[1] % 2)
     out = Path(out) if out else run_dir / (f"{layer}-{camera}.mp4" if camera else f"{layer}.mp4")
     tmp = out.with_name(f".{out.stem}.partial.mp4")
-    writer = imageio_ffmpeg.write_frames(str(tmp), size, fps=rate, codec="libx264", pix_fmt_out="yuv420p",
+    writer = imageio_ffmpeg.write_frames(str(tmp), even, fps=rate, codec="libx264", pix_fmt_out="yuv420p",
                                          quality=8, macro_block_size=1, ffmpeg_log_level="error")
     writer.send(None)
     try:
@@ -59,7 +61,9 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
                 raise RunDirError(f"{p}: {im.size[0]}x{im.size[1]} pixels, the first frame has {size[0]}x{size[1]}; render the run again with --force")
             a = np.asarray(im, dtype=np.float32)
             alpha = a[..., 3:4] / 255.0
-            rgb = a[..., :3] * alpha + BACKGROUND * (1.0 - alpha)
+            rgb = np.empty((even[1], even[0], 3), dtype=np.float32)
+            rgb[...] = BACKGROUND
+            rgb[: size[1], : size[0]] = a[..., :3] * alpha + BACKGROUND * (1.0 - alpha)
             writer.send(np.ascontiguousarray(rgb.round().astype(np.uint8)))
     except BaseException:
         writer.close()
