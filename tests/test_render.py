@@ -170,6 +170,15 @@ def test_video_has_a_frame_per_rendered_frame(rendered):
     assert rc == 0
     n, secs = imageio_ffmpeg.count_frames_and_secs(str(out / "bubbles.mp4"))
     assert n == 3 and math.isclose(secs, 0.3, rel_tol=0.1), (n, secs)
+    # Odd sizes (H.264 wants even ones) get a row and a column of background.
+    rc, _, err = froth_cmd("render", out, "--preview", "--size", "33x21", "--spp", "1", "--quiet",
+                           "--layers", "glass", "--out", out / "odd")
+    assert rc == 0, err
+    rc, stdout, err = froth_cmd("video", out, "--layer", "glass", "--render-dir", out / "odd", "--out", out / "odd.mp4")
+    assert rc == 0 and "3 frames" in stdout, (stdout, err)
+    reader = imageio_ffmpeg.read_frames(str(out / "odd.mp4"))
+    meta = next(reader)
+    assert meta["size"] == (34, 22) and sum(1 for _ in reader) == 3, meta
 
 
 def test_rerender_skips_done_frames_and_force_redoes_them(rendered):

@@ -83,6 +83,7 @@ def parser() -> argparse.ArgumentParser:
     vd.add_argument("run_dir", help="a run directory rendered by `froth render`")
     vd.add_argument("--layer", default="composite", help="which layer's frames (default: composite)")
     vd.add_argument("--camera", help="the frames rendered with `froth render --camera NAME` (default: those without --camera)")
+    vd.add_argument("--render-dir", help="the frames of `froth render --out DIR` (default: RUN_DIR/render)")
     vd.add_argument("--out", help="the MP4 file (default: RUN_DIR/LAYER.mp4)")
     vd.add_argument("--fps", type=_positive_float, help="frame rate (default: the scene's simulation.fps)")
 
@@ -153,7 +154,8 @@ def main(argv: list[str] | None = None) -> int:
             from froth.video import video
 
             try:
-                path, n = video(args.run_dir, layer=args.layer, camera=args.camera, out=args.out, fps=args.fps)
+                path, n = video(args.run_dir, layer=args.layer, camera=args.camera, out=args.out, fps=args.fps,
+                                render_dir_=args.render_dir)
             except RunDirError as e:
                 print(f"froth: {e}", file=sys.stderr)
                 return EXIT_SCENE

@@ -27,8 +27,11 @@ def scene_fps(run_dir: Path) -> float:
         raise RunDirError(f"{run_dir}: cannot read the frame rate from scene.toml ({e})") from None
 
 
-def video(run_dir, layer: str = "composite", camera: str | None = None, out=None, fps: float | None = None) -> tuple[Path, int]:
-    """Encodes the rendered frames of `layer`; returns the file and its frame count."""
+def video(run_dir, layer: str = "composite", camera: str | None = None, out=None, fps: float | None = None,
+          render_dir_: str | os.PathLike | None = None) -> tuple[Path, int]:
+    """Encodes the rendered frames of `layer` (from RUN_DIR/render, RUN_DIR/render-CAMERA, or
+    `render_dir_`, a directory given to `froth render --out`); returns the file and its frame
+    count."""
     import imageio_ffmpeg
     from PIL import Image
 
@@ -39,7 +42,7 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
         raise RunDirError(f"{run_dir}: no such run directory")
     if layer not in LAYERS:
         raise RunDirError(f"--layer '{layer}': allowed: {', '.join(LAYERS)}")
-    src = render_dir(run_dir, camera) / layer
+    src = (Path(render_dir_) if render_dir_ else render_dir(run_dir, camera)) / layer
     frames = sorted(src.glob("[0-9]*.png"))
     if not frames:
         raise RunDirError(f"{src}: no rendered frames; run `froth render {run_dir}` first")
