@@ -47,3 +47,8 @@ def particle_radius(run_dir: Path) -> float:
             return float(tomllib.load(f)["liquid"]["particle_radius"])
     except (OSError, KeyError, ValueError) as e:
         raise RunDirError(f"{run_dir}: cannot read the particle radius from scene.toml ({e})") from None
+
+
+def frame_numbers(run_dir: Path) -> list[int]:
+    """The numbers of a run's liquid frames (liquid_NNNNN.ply), in order."""
+    return sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_[0-9]*.ply"))

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, read_ply
+from froth.frames import RunDirError, frame_numbers, read_ply
 from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
 LAYERS = ("liquid", "bubbles", "glass", "composite")
@@ -337,10 +337,6 @@ def _to_png(mi, img, path: Path) -> None:
     tmp = path.with_name(f".{path.stem}.partial.png")
     bmp.write(str(tmp))
     os.replace(tmp, path)
-
-
-def frame_numbers(run_dir: Path) -> list[int]:
-    return sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_*.ply"))
 
 
 def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segments: int = 160) -> FrameData:

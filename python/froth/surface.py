@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, particle_radius, read_ply
+from froth.frames import RunDirError, frame_numbers, particle_radius, read_ply
 
 SMOOTHING_LENGTH = 2.0  # particle radii
 CUBE_SIZE = 0.5  # particle radii
@@ -130,7 +130,7 @@ def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunDirError(f"{run_dir}: no such run directory")
-    available = sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_*.ply"))
+    available = frame_numbers(run_dir)
     if not available:
         raise RunDirError(f"{run_dir}: no liquid_NNNNN.ply frames (run the scene with ply in output.formats)")
     r = particle_radius(run_dir)
