@@ -312,3 +312,31 @@ def test_a_truncated_frame_is_named_not_a_traceback(rendered, tmp_path):
     s.write_bytes(s.read_bytes()[:300])
     rc, _, err = froth_cmd("render", run, "--preview", "--size", "32", "--spp", "1", "--frames", "2", "--quiet")
     assert rc == 2 and "surface_00002.ply" in err and "--force" in err and "Traceback" not in err, err
+
+
+def test_a_mesh_solid_renders_from_the_run_directory(tmp_path):
+    """The run's scene.toml names mesh files by absolute path, so `froth render` finds them."""
+    from test_solids import OBJ_CUP
+
+    src = tmp_path / "scenes"
+    src.mkdir()
+    (src / "block.obj").write_text(OBJ_CUP)
+    (src / "s.toml").write_text("""
+[simulation]
+end_time = 0.05
+fps = 20
+[liquid]
+particle_radius = 0.005
+[[fluid]]
+min = [0.02, 0.02, 0.12]
+max = [0.08, 0.08, 0.16]
+[[solid]]
+shape = "mesh"
+file = "block.obj"
+""")
+    out = tmp_path / "elsewhere" / "run"
+    rc, _, err = froth_cmd("run", src / "s.toml", "--out", out, "--quiet")
+    assert rc == 0, err
+    rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "32", "--spp", "2", "--layers", "glass", "--quiet")
+    assert rc == 0 and "2 images written" in stdout, (stdout, err)
+    assert rgba(out / "render" / "glass" / "00001.png")[..., 3].max() > 0.9

@@ -68,6 +68,14 @@ impl LoadedScene {
     pub fn to_toml(&self) -> String {
         let mut s = self.scene.clone();
         s.preview = toml::Table::new();
+        // Mesh files by absolute path: the resolved scene is read again from the run directory
+        // (by `froth render`), where a path relative to the original scene file would not hold.
+        for so in &mut s.solid {
+            if let Some(f) = &so.file {
+                let p = self.dir().join(f);
+                so.file = Some(p.canonicalize().unwrap_or(p).display().to_string());
+            }
+        }
         toml::to_string_pretty(&s).unwrap_or_else(|e| format!("# could not write the scene: {e}\n"))
     }
     pub fn dir(&self) -> PathBuf {
