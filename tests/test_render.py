@@ -152,7 +152,8 @@ def test_composite_differs_from_the_liquid_layer_where_bubbles_are(rendered, tmp
         return np.clip(np.asarray(mi.render(sc, seed=7))[..., :3], 0, 1)
 
     with_b = shot(data)
-    data.bubble_x, data.bubble_r, data.bubble_dry = data.bubble_x[:0], data.bubble_r[:0], data.bubble_dry[:0]
+    data.bubble_x, data.bubble_r, data.bubble_dry, data.bubble_inside = (
+        data.bubble_x[:0], data.bubble_r[:0], data.bubble_dry[:0], data.bubble_inside[:0])
     without = shot(data)
     diff = np.abs(with_b - without).mean(axis=2)
     assert diff[at].mean() > 3.0 * diff[~at].mean(), (diff[at].mean(), diff[~at].mean())
@@ -291,7 +292,7 @@ def test_liquid_surface_is_pulled_out_of_the_glass(tmp_path, write_scene):
         [0.0, 0.0, 0.0148],    # in the base
         [0.01, 0.02, 0.05],    # in the liquid
     ])
-    out = scene.push_out_of_solids(pts, 0.0, gap)
+    out = scene.solids().push_out(pts, 0.0, gap)
     assert math.isclose(math.hypot(*out[0, :2]), 0.040 - gap, abs_tol=1e-9) and out[0, 2] == 0.08
     assert math.isclose(math.hypot(*out[1, :2]), 0.040 - gap, abs_tol=1e-9)
     assert math.isclose(out[2, 2], 0.015 + gap, abs_tol=1e-9)
@@ -340,3 +341,17 @@ file = "block.obj"
     rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "32", "--spp", "2", "--layers", "glass", "--quiet")
     assert rc == 0 and "2 images written" in stdout, (stdout, err)
     assert rgba(out / "render" / "glass" / "00001.png")[..., 3].max() > 0.9
+
+
+def test_solids_are_posed_at_the_asked_time():
+    """The tank's square (6 cm, at x = 0.12 m at t = 0, 0.253 m at t = 0.5 s) pushes a point
+    at its t = 0.5 s centre out only when posed at 0.5 s."""
+    from froth import _froth
+    from froth.scenes_index import scene_path
+
+    solids = _froth.load_scene(str(scene_path("tank"))).solids()
+    p = np.array([[0.12 + 0.16 * 0.5 / 0.6, 0.04, 0.12]])
+    assert np.array_equal(solids.push_out(p, 0.0), p)
+    moved = solids.push_out(p, 0.5)
+    assert np.abs(moved - p).max() == pytest.approx(0.03, abs=1e-9)
+    assert np.array_equal(solids.push_out(p, 0.0), p)  # posed again, not left at 0.5 s

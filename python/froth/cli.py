@@ -109,6 +109,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     from froth import _froth
+    from froth.frames import RunDirError
 
     try:
         if args.command == "scenes":
@@ -125,44 +126,28 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s)")
             return 0
         if args.command == "surface":
-            from froth.frames import RunDirError
             from froth.surface import surfaces
 
-            try:
-                done = surfaces(args.run_dir, args.frames, args.force, progress=not args.quiet)
-            except RunDirError as e:
-                print(f"froth: {e}", file=sys.stderr)
-                return EXIT_SCENE
+            done = surfaces(args.run_dir, args.frames, args.force, progress=not args.quiet)
             print(f"froth: {len(done)} surface meshes written to {args.run_dir}")
             return 0
         if args.command == "render":
-            from froth.frames import RunDirError
             from froth.render import render
 
-            try:
-                done = render(args.run_dir, look=args.look, layers=args.layers, preview=args.preview, frames=args.frames,
-                              camera=args.camera, force=args.force, progress=not args.quiet, size=args.size, spp=args.spp,
-                              out=args.out)
-            except RunDirError as e:
-                print(f"froth: {e}", file=sys.stderr)
-                return EXIT_SCENE
+            done = render(args.run_dir, look=args.look, layers=args.layers, preview=args.preview, frames=args.frames,
+                          camera=args.camera, force=args.force, progress=not args.quiet, size=args.size, spp=args.spp,
+                          out=args.out)
             where = done[0].parents[1] if done else (args.out or args.run_dir)
             print(f"froth: {len(done)} images written to {where}")
             return 0
         if args.command == "video":
-            from froth.frames import RunDirError
             from froth.video import video
 
-            try:
-                path, n = video(args.run_dir, layer=args.layer, camera=args.camera, out=args.out, fps=args.fps,
-                                render_dir_=args.render_dir)
-            except RunDirError as e:
-                print(f"froth: {e}", file=sys.stderr)
-                return EXIT_SCENE
+            path, n = video(args.run_dir, layer=args.layer, camera=args.camera, out=args.out, fps=args.fps,
+                            render_dir_=args.render_dir)
             print(f"froth: {n} frames -> {path}")
             return 0
         if args.command == "plot":
-            from froth.frames import RunDirError
             from froth.plot import plot
 
             times = None
@@ -172,12 +157,8 @@ def main(argv: list[str] | None = None) -> int:
                 except ValueError:
                     print(f"froth: --times '{args.times}': not a list of numbers of seconds", file=sys.stderr)
                     return EXIT_SCENE
-            try:
-                for p in plot(args.run_dir, times):
-                    print(p)
-            except RunDirError as e:
-                print(f"froth: {e}", file=sys.stderr)
-                return EXIT_SCENE
+            for p in plot(args.run_dir, times):
+                print(p)
             return 0
         if args.command == "run":
             from froth.run import run
@@ -193,6 +174,9 @@ def main(argv: list[str] | None = None) -> int:
             return bench_main(args)
     except _froth.SceneError as e:
         print(f"froth: {e}".rstrip(), file=sys.stderr)
+        return EXIT_SCENE
+    except RunDirError as e:  # a run directory that cannot be read: the message says why
+        print(f"froth: {e}", file=sys.stderr)
         return EXIT_SCENE
     except FileNotFoundError as e:
         print(f"froth: {e}", file=sys.stderr)

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 _PLY_TYPES = {"float": "<f4", "float32": "<f4", "double": "<f8", "uint": "<u4", "uint32": "<u4", "int": "<i4", "uchar": "u1"}
 
 
@@ -13,8 +11,10 @@ class RunDirError(Exception):
     """A run directory that cannot be read (the message says why)."""
 
 
-def read_ply(path: Path) -> dict[str, np.ndarray]:
-    """The vertex columns of a binary little-endian PLY point frame written by froth."""
+def read_ply(path: Path) -> dict:
+    """The vertex columns (numpy arrays) of a binary little-endian PLY point frame written by froth."""
+    import numpy as np  # here, not at import: the command line catches RunDirError from this module
+
     data = path.read_bytes()
     end = data.find(b"end_header\n")
     if not data.startswith(b"ply\n") or end < 0:
@@ -52,3 +52,13 @@ def particle_radius(run_dir: Path) -> float:
 def frame_numbers(run_dir: Path) -> list[int]:
     """The numbers of a run's liquid frames (liquid_NNNNN.ply), in order."""
     return sorted(int(p.stem.split("_")[1]) for p in run_dir.glob("liquid_[0-9]*.ply"))
+
+
+def run_scene(run_dir: Path):
+    """The run's resolved scene (`scene.toml`), loaded and checked by the engine."""
+    from froth import _froth
+
+    path = run_dir / "scene.toml"
+    if not path.is_file():
+        raise RunDirError(f"{run_dir}: no scene.toml (is it a froth run directory? `froth run` writes one)")
+    return _froth.load_scene(str(path))

@@ -35,12 +35,13 @@ import json
 import math
 import os
 import sys
+import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, frame_numbers, read_ply
+from froth.frames import RunDirError, frame_numbers, read_ply, run_scene
 from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
 LAYERS = ("liquid", "bubbles", "glass", "composite")
@@ -250,6 +251,7 @@ class FrameData:
     bubble_x: np.ndarray
     bubble_r: np.ndarray
     bubble_dry: np.ndarray
+    bubble_inside: np.ndarray  # inside the liquid's surface (gas in liquid) or not (foam)
     solids: list  # (name, kind, PLY path)
     floor_z: float
 
@@ -299,7 +301,7 @@ def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size:
             "interior": medium,
         }
     if "bubbles" in want and len(frame.bubble_x):
-        inside = points_inside(mi, frame.surface, frame.bubble_x)
+        inside = frame.bubble_inside
         x, r = frame.bubble_x, frame.bubble_r
         if look.in_liquid == "gas":
             # Gas in liquid: the interface's index ratio is liquid to gas, and the liquid's
@@ -339,7 +341,10 @@ def _to_png(mi, img, path: Path) -> None:
     os.replace(tmp, path)
 
 
-def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segments: int = 160) -> FrameData:
+def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_set=None, segments: int = 160) -> FrameData:
+    """Frame `k` at `time` ready to render: its surface (pulled out of the solids), bubbles
+    (classified against that surface) and solid meshes, written under `tmp`. `solid_set`:
+    `scene.solids()`, built once per run of frames (made here if not given)."""
     surface = run_dir / f"surface_{k:05d}.ply"
     if not surface.exists():
         surfaces(run_dir, str(k), progress=False)
@@ -355,16 +360,18 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segment
             bx = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64)
             br = cols["radius"].astype(np.float64)
             bd = cols["dry"].astype(bool)
-    if has_liquid and scene.solid_meshes(time, 3):
+    meshes = scene.solid_meshes(time, segments)
+    if has_liquid and meshes:
         # The reconstructed surface reaches a little past the particles, into a glass wall: pull
         # it back to WALL_GAP outside the solids, so that liquid and glass never overlap (two
         # overlapping dielectrics confuse which medium a ray is in).
         v, t, n = read_mesh_ply(surface, normals=True)
         surface = tmp / f"liquid_at_walls_{k:05d}.ply"
-        surface.write_bytes(mesh_ply_bytes(scene.push_out_of_solids(v, time, WALL_GAP), t, n))
+        solid_set = solid_set or scene.solids()
+        surface.write_bytes(mesh_ply_bytes(solid_set.push_out(v, time, WALL_GAP), t, n))
     solids = []
     floor = math.inf
-    for i, (name, kind, v, t) in enumerate(scene.solid_meshes(time, segments)):
+    for i, (name, kind, v, t) in enumerate(meshes):
         p = tmp / f"solid{i}_{k:05d}.ply"
         # No normals: Mitsuba smooths them per vertex, within each profile edge's rings.
         p.write_bytes(mesh_ply_bytes(v, t))
@@ -372,7 +379,8 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, segment
         floor = min(floor, float(v[:, 2].min()))
     if not math.isfinite(floor):
         floor = 0.0
-    return FrameData(surface if has_liquid else None, bx, br, bd, solids, floor)
+    surface = surface if has_liquid else None
+    return FrameData(surface, bx, br, bd, points_inside(mi, surface, bx), solids, floor)
 
 
 @dataclass
@@ -384,13 +392,8 @@ class Settings:
     max_depth: int
 
     def key(self) -> dict:
-        d = asdict(self)
-        d["camera"] = asdict(self.camera)
-        d["size"] = list(self.size)
-        d["camera"]["position"] = list(self.camera.position)
-        d["camera"]["target"] = list(self.camera.target)
-        d["camera"]["up"] = list(self.camera.up)
-        return d
+        """As `settings.json` holds it (tuples become lists), to compare with a stored one."""
+        return json.loads(json.dumps(asdict(self)))
 
 
 def render_dir(run_dir: Path, camera: str | None) -> Path:
@@ -414,18 +417,14 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
            spp: int | None = None, out: str | os.PathLike | None = None) -> list[Path]:
     """Renders the frames of a run (or `frames`, "A:B") into RUN_DIR/render/LAYER/NNNNN.png
     (or `out`/LAYER/NNNNN.png); returns the images written."""
-    from froth import _froth
-
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RenderError(f"{run_dir}: no such run directory")
-    if not (run_dir / "scene.toml").is_file():
-        raise RenderError(f"{run_dir}: no scene.toml (is it a froth run directory? `froth run` writes one)")
     available = frame_numbers(run_dir)
     if not available:
         raise RenderError(f"{run_dir}: no liquid_NNNNN.ply frames (run the scene with ply in output.formats)")
     want_layers = parse_layers(layers)
-    scene = _froth.load_scene(str(run_dir / "scene.toml"))
+    scene = run_scene(run_dir)
     look = look or scene.look
     if look not in LOOKS:
         raise RenderError(f"--look '{look}': allowed: {', '.join(LOOKS)}")
@@ -465,14 +464,13 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
         (out_dir / l).mkdir(exist_ok=True)
     fps = scene.fps
     env = studio_envmap(mi)
+    solid_set = scene.solids()
     written: list[Path] = []
     bar = None
     if progress:
         from tqdm import tqdm
 
         bar = tqdm(total=len(todo), unit="frame", file=sys.stderr, desc=f"render {look}")
-    import tempfile
-
     with tempfile.TemporaryDirectory(prefix="froth-render-") as td:
         for k in todo:
             paths = {l: out_dir / l / f"{k:05d}.png" for l in want_layers}
@@ -480,7 +478,7 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
                 if bar is not None:
                     bar.update(1)
                 continue
-            data = load_frame(mi, run_dir, k, scene, k / fps, Path(td))
+            data = load_frame(mi, run_dir, k, scene, k / fps, Path(td), solid_set)
             for l, p in paths.items():
                 if bar is not None:
                     bar.set_postfix_str(f"t {k / fps:.3f} s, frame {k}, {l}, {len(data.bubble_x)} bubbles")

@@ -9,22 +9,13 @@ temporary name and renamed.
 from __future__ import annotations
 
 import os
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError
+from froth.frames import RunDirError, run_scene
 
 BACKGROUND = np.array([24, 24, 28], dtype=np.float32)
-
-
-def scene_fps(run_dir: Path) -> float:
-    try:
-        with (run_dir / "scene.toml").open("rb") as f:
-            return float(tomllib.load(f)["simulation"]["fps"])
-    except (OSError, KeyError, ValueError, tomllib.TOMLDecodeError) as e:
-        raise RunDirError(f"{run_dir}: cannot read the frame rate from scene.toml ({e})") from None
 
 
 def video(run_dir, layer: str = "composite", camera: str | None = None, out=None, fps: float | None = None,
@@ -46,7 +37,7 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
     frames = sorted(src.glob("[0-9]*.png"))
     if not frames:
         raise RunDirError(f"{src}: no rendered frames; run `froth render {run_dir}` first")
-    rate = fps if fps is not None else scene_fps(run_dir)
+    rate = fps if fps is not None else run_scene(run_dir).fps
     if not (rate > 0 and np.isfinite(rate)):
         raise RunDirError(f"frame rate {rate}: must be a positive number of frames per second")
     size = Image.open(frames[0]).size

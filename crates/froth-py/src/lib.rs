@@ -95,38 +95,14 @@ impl Scene {
             .map(|c| (c.name.clone(), c.position, c.target, c.up, c.fov))
             .collect()
     }
-    /// `points` (N, 3) [m] moved out of the solids posed at time `time` [s]: each point inside
-    /// a solid goes to its surface along the distance field's normal, plus `gap` [m].
-    #[pyo3(signature = (points, time = 0.0, gap = 0.0))]
-    fn push_out_of_solids<'py>(
-        &self,
-        py: Python<'py>,
-        points: numpy::PyReadonlyArray2<'py, f64>,
-        time: f64,
-        gap: f64,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    /// The scene's solids as the liquid sees them (distance fields), for moving points out of
+    /// them; built once, posed per call.
+    fn solids(&self) -> PyResult<SolidSet> {
         let params = froth_scene::build(&self.inner, 1, None)
             .map_err(|e| SceneError::new_err(e.to_string()))?;
-        let solids = froth_core::solids::Solids::for_liquid(&params.solids, &params.liquid, time)
-            .map_err(SceneError::new_err)?;
-        let a = points.as_array();
-        if a.ncols() != 3 {
-            return Err(PyValueError::new_err(format!(
-                "points must be (N, 3), got (N, {})",
-                a.ncols()
-            )));
-        }
-        let mut out: Vec<glam::DVec3> = a
-            .rows()
-            .into_iter()
-            .map(|r| glam::DVec3::new(r[0], r[1], r[2]))
-            .collect();
-        py.detach(|| {
-            for x in &mut out {
-                solids.push_out_by(x, gap);
-            }
-        });
-        Ok(array3(py, &out))
+        froth_core::solids::Solids::for_liquid(&params.solids, &params.liquid, 0.0)
+            .map(|inner| SolidSet { inner })
+            .map_err(SceneError::new_err)
     }
     /// Every solid's closed surface at time `time` [s], in world coordinates, as
     /// (name, shape, vertices (N, 3) [m], triangles (M, 3)); shape is "glass", "container",
@@ -167,6 +143,48 @@ impl Scene {
             out.push((sp.name.clone(), kind.to_string(), array3(py, &world), tris));
         }
         Ok(out)
+    }
+}
+
+/// A scene's solids (signed distance fields), posed by time.
+#[pyclass(module = "froth._froth")]
+struct SolidSet {
+    inner: froth_core::solids::Solids,
+}
+
+#[pymethods]
+impl SolidSet {
+    /// `points` (N, 3) [m] moved out of the solids posed at time `time` [s]: each point inside
+    /// a solid, or closer to it than `gap` [m], goes to `gap` outside its surface along the
+    /// distance field's normal.
+    #[pyo3(signature = (points, time = 0.0, gap = 0.0))]
+    fn push_out<'py>(
+        &mut self,
+        py: Python<'py>,
+        points: numpy::PyReadonlyArray2<'py, f64>,
+        time: f64,
+        gap: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let a = points.as_array();
+        if a.ncols() != 3 {
+            return Err(PyValueError::new_err(format!(
+                "points must be (N, 3), got (N, {})",
+                a.ncols()
+            )));
+        }
+        let mut out: Vec<glam::DVec3> = a
+            .rows()
+            .into_iter()
+            .map(|r| glam::DVec3::new(r[0], r[1], r[2]))
+            .collect();
+        let solids = &mut self.inner;
+        solids.move_to(time);
+        py.detach(|| {
+            for x in &mut out {
+                solids.push_out_by(x, gap);
+            }
+        });
+        Ok(array3(py, &out))
     }
 }
 
@@ -573,6 +591,7 @@ fn _froth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add_class::<Scene>()?;
+    m.add_class::<SolidSet>()?;
     m.add_class::<World>()?;
     m.add_function(wrap_pyfunction!(load_scene, m)?)?;
     m.add_function(wrap_pyfunction!(write_pvd, m)?)?;

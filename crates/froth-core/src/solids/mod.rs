@@ -447,34 +447,31 @@ impl Solids {
     /// Moves a particle that ended a step inside a solid back onto its surface and removes its
     /// velocity into the solid. Returns whether it had to.
     pub fn push_out(&self, x: &mut DVec3, v: &mut DVec3) -> bool {
-        let mut moved = false;
-        for b in &self.bodies {
-            let xl = b.to_local(*x);
-            if xl.cmplt(b.lo).any() || xl.cmpgt(b.hi).any() {
-                continue;
+        self.push_within(x, 0.0, |b, n, x| {
+            let vb = b.velocity_at(x);
+            let vn = (*v - vb).dot(n);
+            if vn < 0.0 {
+                *v -= n * vn;
             }
-            for p in &b.primitives {
-                let d = p.distance(b.to_local(*x));
-                if d.phi < 0.0 {
-                    let n = b.pose.1 * d.normal;
-                    *x -= n * d.phi;
-                    let vb = b.velocity_at(*x);
-                    let vn = (*v - vb).dot(n);
-                    if vn < 0.0 {
-                        *v -= n * vn;
-                    }
-                    moved = true;
-                }
-            }
-        }
-        moved
+        })
     }
 
     /// Moves `x` out of every solid it is in (or within `gap` of) to `gap` outside its surface,
     /// along the distance field's normal. For pictures: a reconstructed liquid surface that
     /// reaches into a glass wall is pulled back to the wall.
     pub fn push_out_by(&self, x: &mut DVec3, gap: f64) -> bool {
-        let mut moved = false;
+        self.push_within(x, gap, |_, _, _| {})
+    }
+
+    /// Moves `x` to `gap` outside every solid surface it is closer to than `gap` (inside counts
+    /// as negative), calling `moved(body, world normal, new x)` after each move.
+    fn push_within(
+        &self,
+        x: &mut DVec3,
+        gap: f64,
+        mut moved: impl FnMut(&Body, DVec3, DVec3),
+    ) -> bool {
+        let mut any = false;
         for b in &self.bodies {
             let xl = b.to_local(*x);
             if xl.cmplt(b.lo).any() || xl.cmpgt(b.hi).any() {
@@ -483,12 +480,14 @@ impl Solids {
             for p in &b.primitives {
                 let d = p.distance(b.to_local(*x));
                 if d.phi < gap {
-                    *x += b.pose.1 * d.normal * (gap - d.phi);
-                    moved = true;
+                    let n = b.pose.1 * d.normal;
+                    *x += n * (gap - d.phi);
+                    moved(b, n, *x);
+                    any = true;
                 }
             }
         }
-        moved
+        any
     }
 
     /// Calls `f(body, phi, normal, body_velocity)` for every solid surface within `reach` of

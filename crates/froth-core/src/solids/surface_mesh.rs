@@ -67,45 +67,22 @@ pub fn surface_mesh(shape: &Shape, segments: usize) -> TriMesh {
     match shape {
         Shape::Box { min, max } => m.boxed(*min, *max, true, false),
         Shape::Container {
-            min,
-            max,
-            wall,
-            open_top,
+            min, max, open_top, ..
         } => {
-            let w = DVec3::splat(*wall);
-            let top = if *open_top { max.z } else { max.z + wall };
-            let outer = (*min - w, DVec3::new(max.x + wall, max.y + wall, top));
+            let outer = shape.local_bounds();
             m.boxed(outer.0, outer.1, true, *open_top);
             m.boxed(*min, *max, false, *open_top);
             if *open_top {
-                // The rim: the ring between outer and inner walls at the top.
-                let (o, i) = (outer, (*min, *max));
-                let z = max.z;
-                let p = |x: f64, y: f64| DVec3::new(x, y, z);
-                m.quad([
-                    p(o.0.x, o.0.y),
-                    p(o.1.x, o.0.y),
-                    p(i.1.x, i.0.y),
-                    p(i.0.x, i.0.y),
-                ]);
-                m.quad([
-                    p(o.1.x, o.0.y),
-                    p(o.1.x, o.1.y),
-                    p(i.1.x, i.1.y),
-                    p(i.1.x, i.0.y),
-                ]);
-                m.quad([
-                    p(o.1.x, o.1.y),
-                    p(o.0.x, o.1.y),
-                    p(i.0.x, i.1.y),
-                    p(i.1.x, i.1.y),
-                ]);
-                m.quad([
-                    p(o.0.x, o.1.y),
-                    p(o.0.x, o.0.y),
-                    p(i.0.x, i.0.y),
-                    p(i.0.x, i.1.y),
-                ]);
+                // The rim: the ring between outer and inner walls at the top, a quad per side.
+                let ring = |lo: DVec3, hi: DVec3| {
+                    [(lo.x, lo.y), (hi.x, lo.y), (hi.x, hi.y), (lo.x, hi.y)]
+                        .map(|(x, y)| DVec3::new(x, y, max.z))
+                };
+                let (o, i) = (ring(outer.0, outer.1), ring(*min, *max));
+                for k in 0..4 {
+                    let n = (k + 1) % 4;
+                    m.quad([o[k], o[n], i[n], i[k]]);
+                }
             }
         }
         Shape::Revolved { profile } => revolve(&mut m, profile, segments.max(3)),
