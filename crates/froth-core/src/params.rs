@@ -24,6 +24,21 @@ pub enum PressureSolver {
     Wcsph { speed_of_sound: f64, exponent: f64 },
 }
 
+impl Default for PressureSolver {
+    /// DFSPH at a mean density error of 0.05 % and a divergence error of 0.1 % per step,
+    /// warm-started, 2 to 200 iterations.
+    fn default() -> Self {
+        PressureSolver::Dfsph {
+            max_density_error: 5e-4,
+            max_divergence_error: 1e-3,
+            min_iterations: 2,
+            max_iterations: 200,
+            divergence_solve: true,
+            warm_start: true,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Viscosity {
     None,
@@ -39,8 +54,16 @@ pub enum Viscosity {
     },
 }
 
-#[derive(Clone, Debug, PartialEq)]
+impl Default for Viscosity {
+    /// Water's kinematic viscosity, 1e-6 m^2/s.
+    fn default() -> Self {
+        Viscosity::Laminar { kinematic: 1e-6 }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Default)]
 pub enum SurfaceTension {
+    #[default]
     None,
     /// Akinci, Akinci & Teschner (2013): cohesion and curvature minimisation, coefficient gamma.
     Akinci2013 {
@@ -69,6 +92,26 @@ pub struct LiquidParams {
     pub degassing_rate: f64,
 }
 
+impl Default for LiquidParams {
+    /// Water at r = 5 mm: cubic spline of support 4 r, DFSPH, laminar viscosity 1e-6 m^2/s,
+    /// free-slip walls, no surface tension, no dissolved gas.
+    fn default() -> Self {
+        LiquidParams {
+            particle_radius: 0.005,
+            rest_density: 1000.0,
+            support_factor: 4.0,
+            kernel: KernelKind::CubicSpline,
+            pressure: PressureSolver::default(),
+            viscosity: Viscosity::default(),
+            wall_viscosity: 0.0,
+            surface_tension: SurfaceTension::None,
+            gas_diffusivity: 0.0,
+            gas_saturation: 0.0,
+            degassing_rate: 0.0,
+        }
+    }
+}
+
 impl LiquidParams {
     pub fn spacing(&self) -> f64 {
         2.0 * self.particle_radius
@@ -84,6 +127,17 @@ pub struct TimeStepParams {
     pub cfl: f64,
     pub max_dt: f64,
     pub min_dt: f64,
+}
+
+impl Default for TimeStepParams {
+    /// Courant number 0.5, steps between 1 us and 1 ms.
+    fn default() -> Self {
+        TimeStepParams {
+            cfl: 0.5,
+            max_dt: 1e-3,
+            min_dt: 1e-6,
+        }
+    }
 }
 
 /// A box of liquid at rest at the start, filled on a cubic lattice of the particle spacing.
@@ -126,6 +180,27 @@ pub struct WorldParams {
     pub seed: u64,
     /// Discrete bubbles and foam (section 3); `None` = liquid only.
     pub bubbles: Option<BubbleParams>,
+}
+
+impl Default for WorldParams {
+    /// The default liquid and time step under Earth's gravity along -z, in a domain of
+    /// [-1, 1]^3 m with nothing in it; all cores, seed 0, no bubbles.
+    fn default() -> Self {
+        WorldParams {
+            liquid: LiquidParams::default(),
+            time_step: TimeStepParams::default(),
+            gravity: DVec3::new(0.0, 0.0, -9.81),
+            domain_min: DVec3::splat(-1.0),
+            domain_max: DVec3::splat(1.0),
+            fluid_blocks: Vec::new(),
+            solids: Vec::new(),
+            pours: Vec::new(),
+            sort_interval: 1,
+            threads: 0,
+            seed: 0,
+            bubbles: None,
+        }
+    }
 }
 
 /// Drag law of a bubble in a fluid.

@@ -1,7 +1,6 @@
 //! Shared scene builders for the engine's behaviour tests.
 #![allow(dead_code)]
 
-use froth_core::kernel::KernelKind;
 use froth_core::params::*;
 use froth_core::solids::{Shape, SolidParams};
 use froth_core::{DQuat, DVec3};
@@ -9,28 +8,14 @@ use froth_core::{DQuat, DVec3};
 pub fn liquid(r: f64, pressure: PressureSolver) -> LiquidParams {
     LiquidParams {
         particle_radius: r,
-        rest_density: 1000.0,
-        support_factor: 4.0,
-        kernel: KernelKind::CubicSpline,
         pressure,
         viscosity: Viscosity::Laminar { kinematic: 1e-5 },
-        wall_viscosity: 0.0,
-        surface_tension: SurfaceTension::None,
-        gas_diffusivity: 0.0,
-        gas_saturation: 0.0,
-        degassing_rate: 0.0,
+        ..Default::default()
     }
 }
 
 pub fn dfsph() -> PressureSolver {
-    PressureSolver::Dfsph {
-        max_density_error: 5e-4,
-        max_divergence_error: 1e-3,
-        min_iterations: 2,
-        max_iterations: 200,
-        divergence_solve: true,
-        warm_start: true,
-    }
+    PressureSolver::default()
 }
 
 pub fn tank(min: DVec3, max: DVec3) -> SolidParams {
@@ -53,12 +38,6 @@ pub fn tank(min: DVec3, max: DVec3) -> SolidParams {
 pub fn column(r: f64, size: DVec3, pressure: PressureSolver, threads: usize) -> WorldParams {
     WorldParams {
         liquid: liquid(r, pressure),
-        time_step: TimeStepParams {
-            cfl: 0.5,
-            max_dt: 0.001,
-            min_dt: 1e-6,
-        },
-        gravity: DVec3::new(0.0, 0.0, -9.81),
         domain_min: DVec3::splat(-0.1),
         domain_max: size + DVec3::new(0.1, 0.1, 0.3),
         fluid_blocks: vec![FluidBlock {
@@ -68,10 +47,7 @@ pub fn column(r: f64, size: DVec3, pressure: PressureSolver, threads: usize) -> 
             gas: 0.0,
         }],
         solids: vec![tank(DVec3::ZERO, DVec3::new(size.x, size.y, size.z + 0.1))],
-        pours: vec![],
-        sort_interval: 1,
         threads,
-        seed: 0,
-        bubbles: None,
+        ..Default::default()
     }
 }
