@@ -29,16 +29,19 @@ use glam::DVec3;
 
 crate::particle_store! {
     /// Nucleation sites, in the frames of their bodies.
-    pub struct Sites {
-        pub body: u32,
-        pub local_x: glam::DVec3,
-        pub local_normal: glam::DVec3,
-        /// Gas collected towards the next bubble [m^3].
-        pub collected: f64,
-        /// Radius of the next bubble [m].
-        pub critical_radius: f64,
+    pub struct Sites, row Site {
+        /// Index of the body (solid) carrying the site.
+        body: u32 = "1";
+        /// Position on the body's surface, in its frame.
+        local_x: glam::DVec3 = "m";
+        /// Outward normal of the surface there, in the body's frame.
+        local_normal: glam::DVec3 = "1";
+        /// Gas collected towards the next bubble.
+        collected: f64 = "m^3";
+        /// Radius of the next bubble.
+        critical_radius: f64 = "m";
         /// Bubbles released so far (numbers the draws of the next radius).
-        pub released: u64,
+        released: u64 = "1";
     }
 }
 
@@ -111,7 +114,13 @@ pub fn place(
                             continue;
                         }
                         let idx = sites.len() as u64;
-                        sites.push(k as u32, on, n, 0.0, critical_radius(p, seed, idx, 0), 0);
+                        sites.push(Site {
+                            body: k as u32,
+                            local_x: on,
+                            local_normal: n,
+                            critical_radius: critical_radius(p, seed, idx, 0),
+                            ..Default::default()
+                        });
                     }
                 }
             }

@@ -180,6 +180,12 @@ pub struct WorldParams {
     pub seed: u64,
     /// Discrete bubbles and foam (section 3); `None` = liquid only.
     pub bubbles: Option<BubbleParams>,
+    /// The simulated time the run is planned for [s] (the scene's end time; infinity: open
+    /// ended). Only the size estimate reads it.
+    pub end_time: f64,
+    /// Memory the run may use [bytes]; a run whose estimate exceeds it is refused before
+    /// anything is allocated (`estimate`). 0: no limit.
+    pub memory_limit: u64,
 }
 
 impl Default for WorldParams {
@@ -199,7 +205,116 @@ impl Default for WorldParams {
             threads: 0,
             seed: 0,
             bubbles: None,
+            end_time: f64::INFINITY,
+            memory_limit: 0,
         }
+    }
+}
+
+impl WorldParams {
+    /// The engine's own check of its parameters, for callers that build them without a scene
+    /// file (the scene crate checks every field with its line first). Names the field as the
+    /// scene file does.
+    pub fn check(&self) -> Result<(), crate::FrothError> {
+        let bad = |parameter: &str, value: String, allowed: &str| {
+            Err(crate::FrothError::InvalidParameter {
+                parameter: parameter.into(),
+                value,
+                allowed: allowed.into(),
+            })
+        };
+        let v3 = |v: DVec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
+        let lp = &self.liquid;
+        if !(lp.particle_radius > 0.0 && lp.particle_radius.is_finite()) {
+            return bad("liquid.particle_radius", format!("{} m", lp.particle_radius), "a positive length");
+        }
+        if !(lp.rest_density > 0.0 && lp.rest_density.is_finite()) {
+            return bad("liquid.rest_density", format!("{} kg/m^3", lp.rest_density), "a positive density");
+        }
+        if !(2.0..=8.0).contains(&lp.support_factor) {
+            return bad("liquid.support_factor", lp.support_factor.to_string(), "in [2, 8]");
+        }
+        if !self.gravity.is_finite() || self.gravity.length() > 1e4 {
+            return bad("simulation.gravity", format!("{} m/s^2", v3(self.gravity)), "a finite vector of at most 1e4 m/s^2");
+        }
+        if !(self.domain_min.is_finite() && self.domain_max.is_finite())
+            || self.domain_min.cmpge(self.domain_max).any()
+        {
+            return bad(
+                "domain",
+                format!("{} .. {} m", v3(self.domain_min), v3(self.domain_max)),
+                "finite, min below max on every axis",
+            );
+        }
+        let ts = &self.time_step;
+        if !(ts.cfl > 0.0 && ts.cfl <= 1.0) {
+            return bad("time_step.cfl", ts.cfl.to_string(), "in (0, 1]");
+        }
+        if !(ts.min_dt > 0.0 && ts.min_dt <= ts.max_dt && ts.max_dt.is_finite()) {
+            return bad(
+                "time_step.min",
+                format!("{} s (max {} s)", ts.min_dt, ts.max_dt),
+                "0 < time_step.min <= time_step.max, finite",
+            );
+        }
+        for (k, b) in self.fluid_blocks.iter().enumerate() {
+            if !(b.min.is_finite() && b.max.is_finite() && b.velocity.is_finite() && b.gas.is_finite() && b.gas >= 0.0) {
+                return bad(&format!("fluid[{k}]"), format!("{b:?}"), "finite corners and velocity, gas >= 0");
+            }
+        }
+        for (k, e) in self.pours.iter().enumerate() {
+            if !(e.position.is_finite() && e.direction.is_finite() && e.direction.length() > 0.0) {
+                return bad(&format!("emitter[{k}].direction"), v3(e.direction), "a finite, non-zero vector");
+            }
+            if !(e.diameter > 0.0 && e.diameter.is_finite() && e.speed > 0.0 && e.speed.is_finite() && e.gas >= 0.0 && e.gas.is_finite()) {
+                return bad(&format!("emitter[{k}]"), format!("{e:?}"), "positive finite diameter and speed, gas >= 0");
+            }
+        }
+        for s in &self.solids {
+            if let Some(m) = &s.motion {
+                if m.keyframes.is_empty()
+                    || m.keyframes.iter().any(|f| !(f.time.is_finite() && f.position.is_finite() && f.rotation.is_finite()))
+                {
+                    return bad(
+                        &format!("solid '{}'.motion.keyframes", s.name),
+                        format!("{} keyframes", m.keyframes.len()),
+                        "at least one, with finite times, positions and rotations",
+                    );
+                }
+            }
+            if !(s.position.is_finite() && s.rotation.is_finite()) {
+                return bad(&format!("solid '{}'.position", s.name), v3(s.position), "finite");
+            }
+        }
+        if let Some(bp) = &self.bubbles {
+            let n = &bp.nucleation;
+            if !(n.min_radius > 0.0 && n.min_radius <= n.max_radius && n.max_radius.is_finite()) {
+                return bad(
+                    "bubbles.nucleation.min_radius",
+                    format!("{} m (max {} m)", n.min_radius, n.max_radius),
+                    "0 < min_radius <= max_radius",
+                );
+            }
+            if !(n.site_density >= 0.0 && n.site_density.is_finite()) {
+                return bad("bubbles.nucleation.site_density", n.site_density.to_string(), "a finite number >= 0 per m^2");
+            }
+            for (k, src) in bp.sources.iter().enumerate() {
+                if !(src.min.is_finite() && src.max.is_finite())
+                    || src.min.cmpgt(self.domain_max).any()
+                    || src.max.cmplt(self.domain_min).any()
+                {
+                    return bad(
+                        &format!("bubbles.source[{k}]"),
+                        format!("{} .. {} m", v3(src.min), v3(src.max)),
+                        &format!("a box that overlaps the domain {} .. {} m", v3(self.domain_min), v3(self.domain_max)),
+                    );
+                }
+                if !(src.rate >= 0.0 && src.rate.is_finite() && src.min_radius > 0.0 && src.min_radius <= src.max_radius && src.max_radius.is_finite()) {
+                    return bad(&format!("bubbles.source[{k}]"), format!("{src:?}"), "rate >= 0, 0 < min_radius <= max_radius");
+                }
+            }
+        }
+        Ok(())
     }
 }
 

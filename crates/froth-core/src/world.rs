@@ -1,900 +1,634 @@
 //! The world and its time step.
 //!
-//! `World::step` reads as the algorithm; each stage is one call, in this order:
-//!  1. neighbourhood: re-sort the liquid in Z-order, rebuild the cell grid and neighbour lists;
-//!  2. density rho~ and DFSPH factor alpha;
+//! A world is its parameters, the subsystems that own their state, and the thread pool:
+//! - the liquid (`liquid::Liquid`): its particles, and as workspace its grid, neighbour lists,
+//!   pair gradients, solid contacts, scratch and the pressure solver's vectors;
+//! - the solids (`solids::Solids`): distance fields made from the parameters, and the bodies'
+//!   poses;
+//! - the emitters (`emitters::Emitters`): the pouring streams and how far each has advanced;
+//!   the initial fill and the bubble sources are emitters too;
+//! - the carbonation (`carbonation::Carbonation`): bubbles, nucleation sites, dry-foam bonds,
+//!   the bubble grid's box, and as workspace everything one step of it needs;
+//! - the counters (`counters::Counters`): event counts, the gas budget, solver figures, timers.
+//! What is persistent (saved in a checkpoint) is gathered by `World::state`; everything else
+//! is workspace, rebuilt by the next step, or made again from the parameters.
+//!
+//! `World::step` runs the stages of docs/design/step.md in order, each a named call with its
+//! own timer (`counters::Stage`):
+//!  1. neighbours: re-sort the liquid in Z-order, rebuild the cell grid and neighbour lists;
+//!  2. density rho~ and the DFSPH factor alpha;
 //!  3. time step from the CFL condition (and the frame limit the caller gives);
 //!  4. body velocities over the step (from their scripted poses);
 //!  5. divergence-free solve (DFSPH) on the current velocities;
 //!  6. non-pressure accelerations (gravity, viscosity, surface tension) -> predicted v*;
 //!  7. pressure: DFSPH constant-density solve, or the WCSPH equation of state and force;
-//!  8. guided stream particles keep their nozzle velocity; dissolved gas diffuses (eq. (8)) and
+//!  8. guided stream particles keep their nozzle velocity; dissolved gas diffuses (eq. (8));
 //!     the free surface degasses;
-//!  9. bubbles (`bubble_stage`): liquid fraction and velocity at each bubble, wet/dry; gas to
-//!     nucleation sites and growing bubbles (sinks N_a, E_a); sites and sources release
-//!     bubbles; pairs and bonds; sub-stepped motion (eqs. (1)-(10)); coalescence, splitting,
-//!     bursting; then the commit point where bubbles are added and removed;
+//!  9. carbonation (`carbonation`): bubble grid, sample, transfer, nucleate, pairs, motion,
+//!     coupling, events, commit;
 //! 10. advect positions; move bodies; emit; remove particles that left the domain.
+//! The guard (`guard`) checks what a stage wrote before the next one reads it.
 //! Nothing in a stage depends on the thread count: per-particle kernels only gather from their
 //! neighbours, and every sum is a fixed-chunk reduction (`reduce`).
 
-use crate::bubbles::contacts::{self, Pairs};
-use crate::bubbles::motion::{self, Model, Surroundings};
-use crate::bubbles::{foam, radius_of, volume_of, BubbleParticles};
-use crate::emitters::Pour;
-use crate::kernel::Kernel;
-use crate::liquid::dfsph::{self, Mode, SolveSettings};
-use crate::liquid::{self, forces, wcsph, Ctx, LiquidParticles, Scratch};
-use crate::nucleation::{self, Sites};
+use crate::bubbles::{radius_of, volume_of, Bubble, BubbleParticles};
+use crate::carbonation::{self, Carbonation, CarbonationState};
+use crate::counters::{Counters, Stage};
+use crate::emitters::{self, EmitterState, Emitters};
+use crate::guard::{self, Divergence, Kind};
+use crate::liquid::pressure::Phase;
+use crate::liquid::{Liquid, LiquidParticle, LiquidParticles, LiquidState};
+use crate::nucleation::Sites;
 use crate::params::{PressureSolver, WorldParams};
-use crate::random::{self, stream};
 use crate::reduce;
+use crate::resolution::Resolution;
 use crate::solids::Solids;
-use crate::transfer;
 use crate::FrothError;
-use froth_nsearch::{Grid, NeighborList};
-use glam::DVec3;
-use rayon::prelude::*;
+use froth_nsearch::Grid;
+use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
-/// The read-only view of the liquid the per-particle kernels take, borrowing only the
-/// world's fields it names (so other fields can be borrowed mutably beside it).
-macro_rules! liquid_ctx {
-    ($w:expr) => {
-        Ctx {
-            kernel: &$w.kernel,
-            x: &$w.liquid.x,
-            fluid_nb: &$w.fluid_nb,
-            grad: &$w.pair_grad,
-            solids: &$w.solids,
-            contact: &$w.contact,
-            volume: $w.particle_volume,
-            full_neighbors: $w.full_neighbors,
-        }
-    };
-}
-
-/// Minimum neighbour count for the divergence solve to act on a particle (Bender & Koschier).
-const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
-
-/// Running counts and the last step's solver figures.
-#[derive(Clone, Debug, Default)]
-pub struct Counters {
-    pub steps: u64,
-    pub emitted: u64,
-    pub removed: u64,
-    pub last_dt: f64,
-    pub density_iterations: usize,
-    pub density_error: f64,
-    pub divergence_iterations: usize,
-    pub divergence_error: f64,
-    /// Largest constant-density solve error of any step so far (fraction).
-    pub worst_density_error: f64,
-    /// Steps whose constant-density solve stopped at `max_iterations` above the tolerance.
-    pub steps_over_tolerance: u64,
-    /// Gas brought in by emitters (liquid and bubble sources), and carried out by removed
-    /// liquid particles [m^3 at 1 atm].
-    pub gas_emitted: f64,
-    pub gas_removed: f64,
-    /// Dissolved gas at the start [m^3 at 1 atm].
-    pub gas_initial: f64,
-    /// Gas given to the air: burst bubbles, degassing, bubbles that left the domain.
-    pub gas_released: f64,
-    pub gas_burst: f64,
-    pub gas_degassed: f64,
-    /// Bubbles released by nucleation sites and by sources.
-    pub nucleated: u64,
-    pub sourced: u64,
-    pub burst: u64,
-    pub coalesced: u64,
-    pub split: u64,
-    pub bubbles_escaped: u64,
-    /// Bubble sub-steps of the last step.
-    pub bubble_substeps: usize,
-    /// Times the bubble grid was made anew (it follows the bubbles' bounding box).
-    pub bubble_grid_builds: u64,
-    /// Wall-clock seconds spent per stage so far.
-    pub timings: Timings,
-}
-
-/// Wall-clock seconds per stage, summed over the run (for `froth bench` and profiling).
-#[derive(Clone, Debug, Default)]
-pub struct Timings {
-    /// Stages 1-8 and 10: the liquid.
-    pub liquid: f64,
-    /// Stage 9: liquid sampled at bubbles and sites, gas transfer, nucleation.
-    pub gas_transfer: f64,
-    /// Bubble pairs and bonds.
-    pub bubble_pairs: f64,
-    /// Bubble motion (sub-steps).
-    pub bubble_motion: f64,
-    /// Coalescence, splitting, bursting, commit.
-    pub bubble_events: f64,
+/// Everything a checkpoint holds: the persistent state of every subsystem. Borrowed from a
+/// running world by `World::state`, owned when read back (`World::restore`).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct State<'a> {
+    pub time: f64,
+    pub counters: Cow<'a, Counters>,
+    pub liquid: Cow<'a, LiquidState>,
+    pub emitters: Cow<'a, EmitterState>,
+    /// Every body's pose (translation, rotation).
+    pub bodies: Vec<(DVec3, DQuat)>,
+    pub carbonation: Cow<'a, CarbonationState>,
 }
 
 pub struct World {
-    pub params: WorldParams,
-    pub kernel: Kernel,
-    pub liquid: LiquidParticles,
-    pub scratch: Scratch,
-    pub solids: Solids,
-    pub pours: Vec<Pour>,
-    pub time: f64,
-    pub counters: Counters,
-    /// Rest volume of a liquid particle [m^3]; its mass is rest_density times this.
-    pub particle_volume: f64,
-    grid: Grid,
-    fluid_nb: NeighborList,
-    /// V0 grad W_ij of every pair of `fluid_nb`.
-    pair_grad: Vec<[f32; 3]>,
-    /// What the solids contribute at each liquid particle this step.
-    contact: Vec<crate::solids::Contact>,
-    full_neighbors: f64,
-    solver_work: dfsph::Work,
-    next_id: u64,
+    params: WorldParams,
+    res: Resolution,
+    liquid: Liquid,
+    solids: Solids,
+    emitters: Emitters,
+    carbonation: Carbonation,
+    time: f64,
+    counters: Counters,
+    /// Largest speed the guard lets a particle reach [m/s], and what sets the scale.
+    speed_limit: f64,
+    speed_scale: String,
+    /// Set when a step failed: the state is then that of a half-done step.
+    failed: Option<String>,
+    threads: usize,
     pool: std::sync::Arc<rayon::ThreadPool>,
-    /// Whether density/alpha/pressure in `scratch` belong to the current positions.
-    fresh: bool,
-    pub bubbles: BubbleParticles,
-    pub sites: Sites,
-    /// Dry-foam bonds that held at the end of the last step (sorted id pairs).
-    pub bonds: Vec<(u64, u64)>,
-    /// The bubbles' grid and the box it covers.
-    bubble_grid: Option<(Grid, DVec3, DVec3)>,
-    bubble_pairs: Pairs,
-    /// Liquid neighbours of the gas consumers (sites, bubbles) this step.
-    consumer_nb: NeighborList,
-    next_bubble_id: u64,
+}
+
+/// Threads a world uses for a request of `requested` (0: all cores): never more than the
+/// machine's cores, which is where more threads stop helping.
+pub fn effective_threads(requested: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if requested == 0 {
+        cores
+    } else {
+        requested.min(cores)
+    }
 }
 
 impl World {
+    /// A world at t = 0: liquid blocks filled, nucleation sites placed.
     pub fn new(params: WorldParams) -> Result<World, FrothError> {
-        let lp = &params.liquid;
-        let kernel = Kernel::new(lp.kernel, lp.support());
-        let spacing = lp.spacing();
-        let particle_volume = liquid::lattice_volume(&kernel, spacing);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(params.threads)
-            .build()
-            .map_err(|e| {
-                FrothError::Setup(format!("cannot start {} threads: {e}", params.threads))
-            })?;
-        let pool = std::sync::Arc::new(pool);
-        let (solids, grid) = pool.install(|| -> Result<_, FrothError> {
-            let solids = Solids::for_liquid(&params.solids, &params.liquid, 0.0)
-                .map_err(FrothError::Setup)?;
-            let grid = Grid::new(params.domain_min, params.domain_max, kernel.support())
-                .map_err(|e| FrothError::Setup(e.0))?;
-            Ok((solids, grid))
-        })?;
-        let pours = params
-            .pours
-            .iter()
-            .map(|p| Pour::new(p.clone(), spacing, particle_volume))
-            .collect();
-        let mut world = World {
-            kernel,
-            liquid: LiquidParticles::default(),
-            scratch: Scratch::default(),
-            solids,
-            pours,
-            time: 0.0,
-            counters: Counters::default(),
-            particle_volume,
-            grid,
-            fluid_nb: NeighborList::default(),
-            pair_grad: Vec::new(),
-            contact: Vec::new(),
-            solver_work: dfsph::Work::default(),
-            full_neighbors: liquid::lattice_neighbors(&kernel, spacing),
-            next_id: 0,
-            pool,
-            fresh: false,
-            bubbles: BubbleParticles::default(),
-            sites: Sites::default(),
-            bonds: Vec::new(),
-            bubble_grid: None,
-            bubble_pairs: Pairs::default(),
-            consumer_nb: NeighborList::default(),
-            next_bubble_id: 0,
-            params,
-        };
-        world.fill_blocks();
-        world.counters.gas_initial = world.gas_dissolved();
-        if let Some(bp) = &world.params.bubbles {
-            let shapes: Vec<_> = world
-                .params
-                .solids
-                .iter()
-                .map(|s| (s.name.clone(), s.shape.clone()))
-                .collect();
-            let domain = (world.params.domain_min, world.params.domain_max);
-            world.sites = nucleation::place(
-                &bp.nucleation,
-                &world.solids,
-                &shapes,
-                world.params.seed,
+        let mut w = World::build(params)?;
+        let pool = std::sync::Arc::clone(&w.pool);
+        pool.install(|| -> Result<(), FrothError> {
+            let domain = (w.params.domain_min, w.params.domain_max);
+            let liquid = &mut w.liquid;
+            emitters::fill(
+                &w.params.fluid_blocks,
+                &w.res,
+                &w.solids,
                 domain,
-                world.kernel.support(),
+                w.params.gravity,
+                |p| liquid.spawn(p),
             );
-        }
-        Ok(world)
+            w.counters.gas_initial = w.gas_dissolved();
+            if let Some(bp) = &w.params.bubbles {
+                w.carbonation = Carbonation::new(&w.params, bp, &w.solids, &w.res);
+            }
+            w.check_initial()
+        })?;
+        Ok(w)
     }
 
-    /// Fills the initial liquid blocks on a cubic lattice, skipping points outside the domain and
-    /// points closer than 0.99 particle radii to a solid (or inside one). The boundary volumes are
-    /// calibrated so that a particle one radius from a wall is at rest density.
-    fn fill_blocks(&mut self) {
-        let d = self.params.liquid.spacing();
-        let r = self.params.liquid.particle_radius;
-        let blocks = self.params.fluid_blocks.clone();
-        for b in &blocks {
-            let n = |lo: f64, hi: f64| (((hi - lo) / d) + 1e-9).floor().max(0.0) as usize;
-            let (nx, ny, nz) = (
-                n(b.min.x, b.max.x),
-                n(b.min.y, b.max.y),
-                n(b.min.z, b.max.z),
-            );
-            for k in 0..nz {
-                for j in 0..ny {
-                    for i in 0..nx {
-                        let x = b.min
-                            + DVec3::new(r + i as f64 * d, r + j as f64 * d, r + k as f64 * d);
-                        if !self.inside_domain(x) {
-                            continue;
-                        }
-                        if self.solids.distance(x) >= 0.99 * r {
-                            self.spawn(x, b.velocity, 0, b.gas);
-                            // Start from the hydrostatic pressure of the block (p^ = p / rho0 =
-                            // |g| depth, depth measured along gravity from the block's highest
-                            // corner): a deep column then needs no long first solve.
-                            let g = self.params.gravity;
-                            let down = g.normalize_or_zero();
-                            let depth = crate::solids::box_corners(b.min, b.max)
-                                .iter()
-                                .map(|&corner| (x - corner).dot(down))
-                                .fold(0.0, f64::max);
-                            let last = self.liquid.len() - 1;
-                            self.liquid.p_density[last] = g.length() * depth;
-                        }
-                    }
-                }
+    /// A world in the saved `state` of a run of the same `params`.
+    pub fn restore(params: WorldParams, state: State<'_>) -> Result<World, FrothError> {
+        let mut w = World::build(params)?;
+        let liquid = state.liquid.into_owned();
+        let n = liquid
+            .particles
+            .consistent_len()
+            .map_err(|e| FrothError::State(format!("the liquid's {e}")))?;
+        if let Some(&max) = liquid.particles.id.iter().max() {
+            if max >= liquid.next_id {
+                return Err(FrothError::State(format!(
+                    "a liquid particle has id {max}, not below the next id {}",
+                    liquid.next_id
+                )));
             }
         }
+        if let Some(&g) = liquid.particles.guide.iter().find(|&&g| g as usize > w.emitters.pours.len()) {
+            return Err(FrothError::State(format!(
+                "a liquid particle is guided by emitter {g}, the scene has {}",
+                w.emitters.pours.len()
+            )));
+        }
+        let carb = state.carbonation.into_owned();
+        carb.bubbles
+            .consistent_len()
+            .map_err(|e| FrothError::State(format!("the bubbles' {e}")))?;
+        carb.sites
+            .consistent_len()
+            .map_err(|e| FrothError::State(format!("the sites' {e}")))?;
+        if carb.sites.body.iter().any(|&b| b as usize >= w.solids.bodies.len()) {
+            return Err(FrothError::State("a nucleation site is on a solid the scene does not have".into()));
+        }
+        if w.params.bubbles.is_none() && !(carb.bubbles.is_empty() && carb.sites.is_empty()) {
+            return Err(FrothError::State("it has bubbles, the scene none".into()));
+        }
+        w.emitters.restore(state.emitters.into_owned())?;
+        w.solids.set_poses(&state.bodies)?;
+        w.liquid.restore(liquid);
+        w.carbonation.restore(carb);
+        w.counters = state.counters.into_owned();
+        w.time = state.time;
+        debug_assert_eq!(w.liquid.particles().len(), n);
+        let pool = std::sync::Arc::clone(&w.pool);
+        pool.install(|| w.check_initial())?;
+        Ok(w)
     }
 
-    fn spawn(&mut self, x: DVec3, v: DVec3, guide: u8, gas: f64) {
-        self.liquid.push(self.next_id, x, v, 0.0, 0.0, guide, gas);
-        self.next_id += 1;
+    /// The world's parameters made into its subsystems, with no particles yet.
+    fn build(params: WorldParams) -> Result<World, FrothError> {
+        params.check()?;
+        crate::estimate::Estimate::of(&params).check(params.memory_limit)?;
+        let threads = effective_threads(params.threads);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| FrothError::Threads {
+                threads,
+                message: e.to_string(),
+            })?;
+        let pool = std::sync::Arc::new(pool);
+        let lp = &params.liquid;
+        let res = Resolution::new(lp.kernel, lp.particle_radius, lp.support_factor);
+        let (solids, grid) = pool.install(|| -> Result<_, FrothError> {
+            let solids = Solids::new(&params.solids, &res, 0.0)?;
+            let grid = Grid::new(params.domain_min, params.domain_max, res.support()).map_err(|e| {
+                FrothError::InvalidParameter {
+                    parameter: "liquid.particle_radius".into(),
+                    value: format!("{} m", lp.particle_radius),
+                    allowed: e.0,
+                }
+            })?;
+            Ok((solids, grid))
+        })?;
+        let (speed_scale, why) = guard::speed_scale(&params);
+        Ok(World {
+            res,
+            liquid: Liquid::new(grid),
+            solids,
+            emitters: Emitters::new(&params.pours, &res),
+            carbonation: Carbonation::empty(),
+            time: 0.0,
+            counters: Counters::default(),
+            speed_limit: guard::SPEED_FACTOR * speed_scale,
+            speed_scale: why,
+            failed: None,
+            threads,
+            pool,
+            params,
+        })
     }
 
-    #[inline]
-    fn inside_domain(&self, x: DVec3) -> bool {
-        let (lo, hi) = (self.params.domain_min, self.params.domain_max);
-        x.x >= lo.x && x.y >= lo.y && x.z >= lo.z && x.x <= hi.x && x.y <= hi.y && x.z <= hi.z
+    /// The persistent state, borrowed: what a checkpoint holds.
+    pub fn state(&self) -> State<'_> {
+        State {
+            time: self.time,
+            counters: Cow::Borrowed(&self.counters),
+            liquid: Cow::Borrowed(&self.liquid.state),
+            emitters: Cow::Borrowed(&self.emitters.state),
+            bodies: self.solids.poses(),
+            carbonation: Cow::Borrowed(&self.carbonation.state),
+        }
+    }
+
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+    pub fn resolution(&self) -> &Resolution {
+        &self.res
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+    /// Threads the world runs on (the request capped at the machine's cores).
+    pub fn threads(&self) -> usize {
+        self.threads
+    }
+    pub fn liquid(&self) -> &LiquidParticles {
+        &self.liquid.state.particles
+    }
+    /// The liquid's particles, to change (tests and scripted set-ups; neighbours and densities
+    /// are recomputed before they are next read).
+    pub fn liquid_mut(&mut self) -> &mut LiquidParticles {
+        self.liquid.moved();
+        &mut self.liquid.state.particles
+    }
+    pub fn bubbles(&self) -> &BubbleParticles {
+        &self.carbonation.state.bubbles
+    }
+    pub fn sites(&self) -> &Sites {
+        &self.carbonation.state.sites
+    }
+    pub fn solids(&self) -> &Solids {
+        &self.solids
+    }
+    /// The speed limit of the guard [m/s] and what sets the scene's speed scale.
+    pub fn speed_limit(&self) -> (f64, &str) {
+        (self.speed_limit, &self.speed_scale)
     }
 
     pub fn n_liquid(&self) -> usize {
-        self.liquid.len()
+        self.liquid().len()
     }
     /// Dissolved gas held by the liquid [m^3 at 1 atm]: sum of gas * V0.
     pub fn gas_dissolved(&self) -> f64 {
-        self.liquid.gas.iter().sum::<f64>() * self.particle_volume
+        self.liquid().gas.iter().sum::<f64>() * self.res.volume
     }
-
+    /// Rest volume of a liquid particle [m^3].
+    pub fn particle_volume(&self) -> f64 {
+        self.res.volume
+    }
     pub fn particle_mass(&self) -> f64 {
-        self.particle_volume * self.params.liquid.rest_density
+        self.res.volume * self.params.liquid.rest_density
     }
 
     /// Physical density [kg/m^3] of each liquid particle at its current position.
     pub fn densities(&mut self) -> Vec<f64> {
-        self.refresh();
-        let rho0 = self.params.liquid.rest_density;
-        self.scratch.density.iter().map(|&r| r * rho0).collect()
+        let pool = std::sync::Arc::clone(&self.pool);
+        pool.install(|| self.liquid.densities(&self.params.liquid, &self.res, &self.solids))
     }
 
     /// Physical pressure [Pa] of each liquid particle (the last solve's accumulated pressure).
     pub fn pressures(&mut self) -> Vec<f64> {
-        self.refresh();
-        let rho0 = self.params.liquid.rest_density;
-        (0..self.liquid.len())
-            .map(|i| {
-                let p_hat = self.liquid.p_density[i] + self.liquid.p_divergence[i];
-                liquid::physical_pressure(p_hat, self.scratch.density[i], rho0)
-            })
-            .collect()
-    }
-
-    /// Recomputes neighbours and densities for the current positions if a step moved them.
-    fn refresh(&mut self) {
-        if !self.fresh {
-            let pool = std::sync::Arc::clone(&self.pool);
-            pool.install(|| {
-                self.update_neighbors(false);
-                self.compute_density();
-            });
-        }
-    }
-
-    /// Advances by one time step of at most `max_dt` (the caller's frame limit) and returns it.
-    pub fn step(&mut self, max_dt: f64) -> Result<f64, FrothError> {
         let pool = std::sync::Arc::clone(&self.pool);
-        pool.install(|| self.step_inner(max_dt))
+        pool.install(|| self.liquid.pressures(&self.params.liquid, &self.res, &self.solids))
     }
 
-    fn step_inner(&mut self, max_dt: f64) -> Result<f64, FrothError> {
-        let mut clock = std::time::Instant::now();
+    /// Runs `f` as stage `stage`, adding its wall time to the stage's timer.
+    fn stage<R>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> R) -> R {
+        let clock = std::time::Instant::now();
+        let r = f(self);
+        self.counters.timings.add(stage, clock.elapsed().as_secs_f64());
+        r
+    }
+
+    /// Advances by one time step of at most `max_dt` (the caller's frame limit; infinity for
+    /// none) and returns it.
+    pub fn step(&mut self, max_dt: f64) -> Result<f64, FrothError> {
+        if !(max_dt > 0.0) {
+            return Err(FrothError::invalid_argument(
+                "max_dt",
+                max_dt,
+                "the longest step to take [s] must be a positive number (inf: no limit)",
+            ));
+        }
+        if let Some(why) = &self.failed {
+            return Err(FrothError::State(format!(
+                "an earlier step failed ({why}); restore a checkpoint or build the world again"
+            )));
+        }
+        let pool = std::sync::Arc::clone(&self.pool);
+        let r = pool.install(|| self.step_stages(max_dt));
+        if let Err(e) = &r {
+            self.failed = Some(e.to_string().lines().next().unwrap_or("").to_string());
+        }
+        r
+    }
+
+    /// The stages of one step, in order.
+    fn step_stages(&mut self, limit: f64) -> Result<f64, FrothError> {
         let sort = self.counters.steps % self.params.sort_interval.max(1) as u64 == 0;
         // 1-2. neighbourhood, density, factor
-        self.update_neighbors(sort);
-        self.compute_density();
+        self.stage(Stage::Neighbours, |w| w.liquid.update_neighbours(&w.res, &w.solids, sort));
+        self.stage(Stage::Density, |w| w.liquid.compute_density(&w.res, &w.solids));
         // 3. time step
-        let dt = self.time_step(max_dt);
-        // 4. bodies: velocities over this step enter the solid contacts
-        if self.solids.any_moving {
-            self.solids.set_velocities(self.time, dt);
-            liquid::compute_contacts(&self.liquid.x, &self.solids, &mut self.contact);
-        }
-        let n = self.liquid.len();
-        // 5. divergence-free solve
-        if let PressureSolver::Dfsph {
-            divergence_solve: true,
-            max_divergence_error,
-            min_iterations,
-            max_iterations,
-            warm_start,
-            ..
-        } = self.params.liquid.pressure.clone()
-        {
-            if !warm_start {
-                self.liquid.p_divergence.iter_mut().for_each(|p| *p = 0.0);
+        let dt = self.stage(Stage::TimeStep, |w| w.time_step(limit));
+        // 4. bodies: their velocities over this step enter the solid contacts
+        self.stage(Stage::Bodies, |w| {
+            if w.solids.any_moving {
+                w.solids.set_velocities(w.time, dt);
+                w.liquid.update_contacts(&w.solids);
             }
-            self.scratch.v_star.copy_from_slice(&self.liquid.v);
-            let settings = SolveSettings {
-                tolerance: max_divergence_error,
-                min_iterations,
-                max_iterations,
-            };
-            let ctx = liquid_ctx!(self);
-            let rep = dfsph::solve(
-                &ctx,
-                Mode::Divergence {
-                    n_neighbors: &self.scratch.n_neighbors,
-                    min_neighbors: DIVERGENCE_MIN_NEIGHBORS,
-                },
-                &self.scratch.alpha,
-                &self.scratch.v_star,
-                &mut self.liquid.v,
-                &mut self.liquid.p_divergence,
-                &mut self.scratch.residual,
-                &mut self.solver_work,
-                dt,
-                &settings,
-            );
+        });
+        // 5. divergence-free solve
+        if let Some(rep) = self.stage(Stage::DivergenceSolve, |w| {
+            w.liquid.pressure_solve(&w.params.liquid, Phase::Divergence, &w.res, &w.solids, dt)
+        }) {
             self.counters.divergence_iterations = rep.iterations;
             self.counters.divergence_error = rep.error;
         }
+        self.guard_liquid(Stage::DivergenceSolve, dt)?;
         // 6. non-pressure accelerations, predicted velocity
-        {
-            let lp = &self.params.liquid;
-            let ctx = liquid_ctx!(self);
-            forces::non_pressure(
-                &ctx,
-                &self.liquid.v,
-                &mut self.scratch,
-                self.params.gravity,
-                &lp.viscosity,
-                lp.wall_viscosity,
-                &lp.surface_tension,
-                lp.rest_density,
-            );
-        }
-        {
-            let (v, a, vs) = (
-                &mut self.liquid.v,
-                &self.scratch.accel,
-                &mut self.scratch.v_star,
-            );
-            vs.par_iter_mut()
-                .zip(v.par_iter())
-                .zip(a.par_iter())
-                .for_each(|((s, &vi), &ai)| *s = vi + dt * ai);
-        }
+        self.stage(Stage::NonPressure, |w| {
+            let g = w.params.gravity;
+            w.liquid.predict(&w.params.liquid, g, &w.res, &w.solids, dt)
+        });
         // 7. pressure
-        match self.params.liquid.pressure.clone() {
-            PressureSolver::Dfsph {
-                max_density_error,
-                min_iterations,
-                max_iterations,
-                warm_start,
-                ..
-            } => {
-                if !warm_start {
-                    self.liquid.p_density.iter_mut().for_each(|p| *p = 0.0);
-                }
-                let settings = SolveSettings {
-                    tolerance: max_density_error,
-                    min_iterations,
-                    max_iterations,
-                };
-                let ctx = liquid_ctx!(self);
-                let rep = dfsph::solve(
-                    &ctx,
-                    Mode::Density(&self.scratch.density),
-                    &self.scratch.alpha,
-                    &self.scratch.v_star,
-                    &mut self.liquid.v,
-                    &mut self.liquid.p_density,
-                    &mut self.scratch.residual,
-                    &mut self.solver_work,
-                    dt,
-                    &settings,
-                );
-                self.counters.density_iterations = rep.iterations;
-                self.counters.density_error = rep.error;
-                self.counters.worst_density_error =
-                    self.counters.worst_density_error.max(rep.error);
-                if rep.error > max_density_error {
-                    self.counters.steps_over_tolerance += 1;
-                }
-            }
-            PressureSolver::Wcsph {
-                speed_of_sound,
-                exponent,
-            } => {
-                wcsph::equation_of_state(
-                    &self.scratch.density,
-                    &mut self.liquid.p_density,
-                    self.params.liquid.rest_density,
-                    speed_of_sound,
-                    exponent,
-                );
-                let ctx = liquid_ctx!(self);
-                let p = &self.liquid.p_density;
-                let vs = &self.scratch.v_star;
-                self.liquid
-                    .v
-                    .par_iter_mut()
-                    .enumerate()
-                    .for_each(|(i, vi)| *vi = vs[i] + liquid::pressure_dv(&ctx, p, dt, i));
-                let rho = &self.scratch.density;
-                self.counters.density_error =
-                    reduce::sum(n, |i| (rho[i] - 1.0).max(0.0)) / n.max(1) as f64;
-                self.counters.density_iterations = 1;
-                self.counters.worst_density_error = self
-                    .counters
-                    .worst_density_error
-                    .max(self.counters.density_error);
+        let rep = self.stage(Stage::PressureSolve, |w| {
+            w.liquid.pressure_solve(&w.params.liquid, Phase::Density, &w.res, &w.solids, dt)
+        });
+        if let Some(rep) = rep {
+            let c = &mut self.counters;
+            c.density_iterations = rep.iterations;
+            c.density_error = rep.error;
+            c.worst_density_error = c.worst_density_error.max(rep.error);
+            if rep.over_tolerance {
+                c.steps_over_tolerance += 1;
             }
         }
-        // 8. guided stream particles; dissolved gas diffuses (eq. (8))
-        self.guide_streams();
-        if self.params.liquid.gas_diffusivity > 0.0 {
-            let ctx = liquid_ctx!(self);
-            liquid::gas::diffuse(
-                &ctx,
-                &mut self.liquid.gas,
-                &mut self.scratch.residual,
-                self.params.liquid.gas_diffusivity,
-                dt,
-                self.params.liquid.spacing(),
-            );
-        }
+        self.guard_liquid(Stage::PressureSolve, dt)?;
+        self.guard_compression(dt)?;
+        // 8. guided stream particles; dissolved gas diffuses (eq. (8)); degassing
+        self.stage(Stage::Streams, |w| {
+            let p = &mut w.liquid.state.particles;
+            w.emitters.guide(w.time, &p.x, &mut p.v, &mut p.guide);
+        });
+        self.stage(Stage::GasDiffusion, |w| {
+            w.liquid.diffuse_gas(&w.params.liquid, &w.res, &w.solids, dt)
+        });
+        let degassed = self.stage(Stage::Degassing, |w| w.liquid.degas(&w.params.liquid, &w.res, dt));
         if self.params.liquid.degassing_rate > 0.0 {
-            self.degas(dt);
+            self.counters.gas_degassed += degassed;
+            self.counters.gas_released += degassed;
         }
-        // 9. bubbles
+        // 9. carbonation
         if self.params.bubbles.is_some() {
-            self.counters.timings.liquid += clock.elapsed().as_secs_f64();
-            self.bubble_stage(dt)?;
-            clock = std::time::Instant::now();
+            self.carbonation_stages(dt)?;
         }
         // 10. advect, move bodies, emit, remove
-        {
-            let (x, v) = (&mut self.liquid.x, &self.liquid.v);
-            x.par_iter_mut()
-                .zip(v.par_iter())
-                .for_each(|(xi, &vi)| *xi += dt * vi);
-        }
-        // Safety net: nothing ends a step inside a solid (the pressure solve normally sees to it).
-        {
-            let solids = &self.solids;
-            let (x, v) = (&mut self.liquid.x, &mut self.liquid.v);
-            x.par_iter_mut().zip(v.par_iter_mut()).for_each(|(xi, vi)| {
-                solids.push_out(xi, vi);
-            });
-        }
+        self.stage(Stage::Advect, |w| w.liquid.advect(&w.solids, dt));
+        self.guard_liquid(Stage::Advect, dt)?;
         let t_end = self.time + dt;
-        self.solids.move_to(t_end);
-        self.emit(self.time, dt);
-        self.remove_escaped();
-        self.check_finite()?;
+        self.stage(Stage::Emit, |w| {
+            w.solids.move_to(t_end);
+            let (liquid, counters, v0) = (&mut w.liquid, &mut w.counters, w.res.volume);
+            w.emitters.emit(w.time, dt, |p| {
+                counters.emitted += 1;
+                counters.gas_emitted += p.gas * v0;
+                liquid.spawn(p);
+            });
+        });
+        self.stage(Stage::Remove, |w| {
+            let (removed, gas) =
+                w.liquid
+                    .remove_outside(w.params.domain_min, w.params.domain_max, w.res.volume);
+            if removed > 0 {
+                w.counters.gas_removed += gas;
+                w.counters.removed += removed;
+            }
+        });
         self.time = t_end;
-        self.counters.timings.liquid += clock.elapsed().as_secs_f64();
         self.counters.steps += 1;
         self.counters.last_dt = dt;
-        self.fresh = false;
         Ok(dt)
     }
 
-    /// Free-surface degassing: a particle loses its excess gas at `degassing_rate` times its
-    /// surface weight, clamp((0.99 - rho~) / 0.04, 0, 1): 0 inside the liquid and at walls,
-    /// where the normalised density (walls included) is 1 to within the solver tolerance; 1 in
-    /// spray and on a moving surface; about 1/3 for the top layer of a surface at rest, which the
-    /// pressure solve packs to rho~ = 0.95-1. (The neighbour count was tried as the indicator and
-    /// marks liquid in tank corners as surface: a wall's boundary volume is a kernel-weighted
-    /// share, not a count.) The gas goes to the air.
-    fn degas(&mut self, dt: f64) {
-        let rate = self.params.liquid.degassing_rate;
-        let sat = self.params.liquid.gas_saturation;
-        let rho = &self.scratch.density;
-        let lost: Vec<f64> = self
-            .liquid
-            .gas
-            .par_iter_mut()
-            .enumerate()
-            .map(|(i, g)| {
-                let w = ((0.99 - rho[i]) / 0.04).clamp(0.0, 1.0);
-                if w <= 0.0 || *g <= sat {
-                    return 0.0;
+    /// Stage 9: the carbonation's stages, in order (`carbonation`'s module comment).
+    fn carbonation_stages(&mut self, dt: f64) -> Result<(), FrothError> {
+        let bp = self.params.bubbles.clone().expect("the scene has bubbles");
+        macro_rules! env {
+            ($w:expr) => {
+                carbonation::Env {
+                    params: &$w.params,
+                    bubbles: &bp,
+                    res: &$w.res,
+                    solids: &$w.solids,
+                    step: $w.counters.steps,
+                    time: $w.time,
+                    dt,
                 }
-                let d = (*g - sat) * random::chance(rate * w, dt);
-                *g -= d;
-                d
-            })
-            .collect();
-        let total = reduce::sum(lost.len(), |i| lost[i]) * self.particle_volume;
-        self.counters.gas_degassed += total;
-        self.counters.gas_released += total;
+            };
+        }
+        self.stage(Stage::BubbleGrid, |w| {
+            let env = env!(w);
+            w.carbonation.grid(&env, &mut w.counters)
+        })?;
+        self.stage(Stage::Sample, |w| {
+            let env = env!(w);
+            w.carbonation.sample(&w.liquid, &env)
+        });
+        self.stage(Stage::Transfer, |w| {
+            let env = env!(w);
+            w.carbonation.transfer(&mut w.liquid, &env)
+        });
+        self.guard_bubbles(Stage::Transfer, dt)?;
+        self.stage(Stage::Nucleate, |w| {
+            let env = env!(w);
+            w.carbonation.nucleate(&env, &mut w.counters)
+        });
+        self.stage(Stage::Pairs, |w| {
+            let env = env!(w);
+            w.carbonation.pairs(&env)
+        });
+        self.stage(Stage::Motion, |w| {
+            let env = env!(w);
+            w.carbonation.motion(&env, &mut w.counters)
+        });
+        self.guard_bubbles(Stage::Motion, dt)?;
+        self.stage(Stage::Coupling, |w| {
+            let env = env!(w);
+            w.carbonation.coupling(&mut w.liquid, &env)
+        });
+        if bp.two_way_coupling {
+            self.guard_liquid(Stage::Coupling, dt)?;
+        }
+        self.stage(Stage::Events, |w| {
+            let env = env!(w);
+            w.carbonation.events(&env)
+        });
+        self.stage(Stage::Commit, |w| {
+            let env = env!(w);
+            w.carbonation.commit(&env, &mut w.counters)
+        });
+        Ok(())
     }
 
-    /// Stage 9: everything the bubbles do in one step (see the module comment for the order).
-    fn bubble_stage(&mut self, dt: f64) -> Result<(), FrothError> {
-        let Some(bp) = self.params.bubbles.as_ref() else {
-            return Ok(());
-        };
-        let mut clock = std::time::Instant::now();
-        let mut lap = |slot: &mut f64| {
-            let now = std::time::Instant::now();
-            *slot += (now - clock).as_secs_f64();
-            clock = now;
-        };
-        let seed = self.params.seed;
-        let step = self.counters.steps;
-        let h = self.kernel.support();
-        let d_gas = self.params.liquid.gas_diffusivity;
-        let v0 = self.particle_volume;
-        // Bubble grid: cells of at least the largest contact reach; re-sort bubbles in Z-order.
-        let r_max = reduce::max(self.bubbles.len(), 0.0, |i| radius_of(self.bubbles.gas[i]));
-        let v_max = reduce::max(self.bubbles.len(), 0.0, |i| self.bubbles.v[i].length());
-        // The longest a bond stretches before it breaks: strength over the softest cohesion
-        // stiffness (that of the smallest bubble).
-        let r_min = -reduce::max(self.bubbles.len(), f64::NEG_INFINITY, |i| {
-            -radius_of(self.bubbles.gas[i])
-        });
-        let model = Model::new(bp, self.params.gravity, self.params.liquid.rest_density);
-        let k_soft = model.stiffness(r_min.max(0.0)).1;
-        let bond_reach = if k_soft > 0.0 {
-            bp.bond_strength / k_soft
+    /// CFL: dt = cfl * 0.4 * d / v_max (Bender & Koschier's form), v_max including what gravity
+    /// adds over one step and the moving bodies; WCSPH also obeys the sound-speed limit. The
+    /// frame limit is met in at most two equal steps, so no tiny step is left before a frame.
+    fn time_step(&self, limit: f64) -> f64 {
+        let ts = &self.params.time_step;
+        let d = self.res.spacing;
+        let v = &self.liquid().v;
+        let mut vmax = reduce::max(v.len(), 0.0, |i| v[i].length());
+        if self.solids.any_moving {
+            vmax = vmax.max(self.solids.max_speed());
+        }
+        vmax = vmax.max(self.emitters.active_speed(self.time));
+        vmax += self.params.gravity.length() * self.counters.last_dt.max(ts.min_dt);
+        let mut dt = if vmax > 0.0 {
+            ts.cfl * 0.4 * d / vmax
         } else {
-            0.0
+            ts.max_dt
         };
-        let skin = 2.0 * (v_max + self.params.gravity.length() * dt) * dt + 0.1 * r_max;
-        let bond_reach = bond_reach.min(2.0 * r_max);
-        let (lo, hi) = (self.params.domain_min, self.params.domain_max);
-        // The bubble grid covers the bubbles' bounding box with a margin (not the whole
-        // domain), with at most about 2^18 cells: building it touches every cell. It is made
-        // again when a bubble leaves it or its cells are too small or needlessly large.
-        let (mut b_lo, mut b_hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-        for x in &self.bubbles.x {
-            b_lo = b_lo.min(*x);
-            b_hi = b_hi.max(*x);
+        if let PressureSolver::Wcsph { speed_of_sound, .. } = self.params.liquid.pressure {
+            dt = dt.min(ts.cfl * 0.4 * d / (speed_of_sound + vmax));
         }
-        let need = 2.0 * r_max + skin.max(bond_reach);
-        let rebuild = match &self.bubble_grid {
-            None => true,
-            Some(_) if self.bubbles.is_empty() => false,
-            Some((g, g_lo, g_hi)) => {
-                g.cell_size() < need
-                    || (g.cell_size() > 3.0 * need && g.n_cells() >= 200_000)
-                    || b_lo.cmplt(*g_lo).any()
-                    || b_hi.cmpgt(*g_hi).any()
-            }
-        };
-        if rebuild {
-            let (g_lo, g_hi) = if self.bubbles.is_empty() {
-                (lo, hi)
-            } else {
-                let pad = ((b_hi - b_lo) * 0.25).max(DVec3::splat(4.0 * need));
-                ((b_lo - pad).max(lo), (b_hi + pad).min(hi))
-            };
-            let e = (g_hi - g_lo).max(DVec3::splat(1e-6));
-            let coarsest = (e.x * e.y * e.z / 262_144.0).cbrt();
-            let cell = (1.5 * need).max(coarsest).max(1e-5);
-            self.counters.bubble_grid_builds += 1;
-            let g = Grid::new(g_lo, g_hi, cell)
-                .map_err(|e| FrothError::Setup(format!("bubble grid: {}", e.0)))?;
-            self.bubble_grid = Some((g, g_lo, g_hi));
+        dt = dt.clamp(ts.min_dt, ts.max_dt);
+        if dt >= limit {
+            limit
+        } else if 2.0 * dt > limit {
+            0.5 * limit
+        } else {
+            dt
         }
-        let Some((bgrid, _, _)) = self.bubble_grid.as_mut() else {
+    }
+
+    /// The guard on the liquid after `stage`: positions, velocities and gas finite, speeds
+    /// below the limit.
+    fn guard_liquid(&self, stage: Stage, dt: f64) -> Result<(), FrothError> {
+        let p = self.liquid();
+        match guard::first_bad(&p.x, &p.v, Some(&p.gas), self.speed_limit) {
+            None => Ok(()),
+            Some((i, problem)) => Err(self.diverged(stage, Some(Kind::Liquid), i, problem, dt)),
+        }
+    }
+
+    /// The guard on the bubbles after `stage`.
+    fn guard_bubbles(&self, stage: Stage, dt: f64) -> Result<(), FrothError> {
+        let b = self.bubbles();
+        match guard::first_bad(&b.x, &b.v, Some(&b.gas), self.speed_limit) {
+            None => Ok(()),
+            Some((i, problem)) => Err(self.diverged(stage, Some(Kind::Bubble), i, problem, dt)),
+        }
+    }
+
+    /// The guard on the liquid as a whole after the pressure solve: a mean compression above
+    /// `guard::MAX_MEAN_COMPRESSION` is a failed run.
+    fn guard_compression(&self, dt: f64) -> Result<(), FrothError> {
+        let e = self.counters.density_error;
+        if e.is_finite() && e <= guard::MAX_MEAN_COMPRESSION {
             return Ok(());
+        }
+        let problem = format!(
+            "the liquid is compressed by {:.1} % on average (a liquid stays within a few per cent; the limit is {:.0} %)",
+            100.0 * e,
+            100.0 * guard::MAX_MEAN_COMPRESSION
+        );
+        Err(self.diverged(Stage::PressureSolve, None, 0, problem, dt))
+    }
+
+    fn diverged(&self, stage: Stage, kind: Option<Kind>, i: usize, problem: String, dt: f64) -> FrothError {
+        let (cause, suggestion) = guard::diagnose(&self.params, stage, kind, dt);
+        let (id, position, velocity, neighbours) = match kind {
+            Some(Kind::Liquid) => {
+                let p = self.liquid();
+                (p.id[i], p.x[i], p.v[i], guard::nearest(&p.x, &p.v, &p.id, i))
+            }
+            Some(Kind::Bubble) => {
+                let b = self.bubbles();
+                (b.id[i], b.x[i], b.v[i], guard::nearest(&b.x, &b.v, &b.id, i))
+            }
+            None => (0, DVec3::ZERO, DVec3::ZERO, Vec::new()),
         };
-        if !self.bubbles.is_empty() {
-            bgrid.build(&self.bubbles.x);
-            let perm = bgrid.sorted_permutation().to_vec();
-            self.bubbles.permute(&perm);
-            bgrid.assume_sorted();
+        FrothError::Diverged(Box::new(Divergence {
+            step: self.counters.steps,
+            time: self.time,
+            stage,
+            kind,
+            id,
+            position,
+            velocity,
+            problem,
+            neighbours,
+            cause,
+            suggestion,
+        }))
+    }
+
+    /// The guard on a world before its first step (or after a restore): nothing a frame would
+    /// show may already be broken.
+    fn check_initial(&self) -> Result<(), FrothError> {
+        self.guard_liquid(Stage::Neighbours, 0.0)?;
+        self.guard_bubbles(Stage::Commit, 0.0)?;
+        let p = self.liquid();
+        if let Some(i) = (0..p.len()).find(|&i| !(p.p_density[i].is_finite() && p.p_divergence[i].is_finite())) {
+            return Err(self.diverged(
+                Stage::Neighbours,
+                Some(Kind::Liquid),
+                i,
+                "its pressure is not finite".into(),
+                0.0,
+            ));
         }
-        let n = self.bubbles.len();
-        // The consumers of dissolved gas: nucleation sites (on their side of the wall), then
-        // bubbles; one neighbour search against the liquid serves sampling and the sinks.
-        let solids = &self.solids;
-        let n_sites = if d_gas > 0.0 { self.sites.len() } else { 0 };
-        let site_world: Vec<(DVec3, DVec3)> = (0..n_sites)
-            .map(|k| {
-                solids.to_world(
-                    self.sites.body[k] as usize,
-                    self.sites.local_x[k],
-                    self.sites.local_normal[k],
-                )
-            })
-            .collect();
-        let at: Vec<DVec3> = site_world
-            .iter()
-            .map(|s| s.0)
-            .chain(self.bubbles.x.iter().copied())
-            .collect();
-        let side: Vec<DVec3> = site_world
-            .iter()
-            .map(|s| s.1)
-            .chain(std::iter::repeat_n(DVec3::ZERO, n))
-            .collect();
-        transfer::neighbours(&mut self.consumer_nb, &self.grid, &self.liquid.x, &at, h);
-        let lq = transfer::Liquid {
-            kernel: &self.kernel,
-            x: &self.liquid.x,
-            volume: v0,
-            saturation: self.params.liquid.gas_saturation,
-            nb: &self.consumer_nb,
-            at: &at,
-            side: &side,
-        };
-        let all = transfer::sample(&lq, &self.liquid.gas, &self.liquid.v);
-        let (site_samples, samples) = all.split_at(n_sites);
-        // Liquid fraction of the part of the kernel not inside a solid (psi: the solids' share),
-        // so a bubble at the glass is judged by the liquid beside it, not by the glass.
-        let phi: Vec<f64> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let s = samples[i].shepard;
-                if s <= 0.0 {
-                    0.0
-                } else {
-                    s / (1.0 - solids.contact(self.bubbles.x[i]).psi).max(0.25)
-                }
-            })
-            .collect();
-        foam::update_state(&mut self.bubbles.dry, &phi, bp);
-        let mut env = Surroundings {
-            immersion: phi.iter().map(|&f| foam::immersion(f)).collect(),
-            fluid_velocity: samples.iter().map(|s| s.velocity).collect(),
-            drag_factor: vec![1.0; n],
-        };
-        if bp.hindered_exponent > 0.0 && n > 0 {
-            if let Ok(mut g) = Grid::new(lo, hi, h) {
-                g.build(&self.bubbles.x);
-                let (x, gas) = (&self.bubbles.x, &self.bubbles.gas);
-                let k = &self.kernel;
-                let e = bp.hindered_exponent;
-                env.drag_factor = (0..n)
-                    .into_par_iter()
-                    .map(|i| {
-                        let mut alpha = 0.0;
-                        g.for_each_neighbor(x[i], x, h, None, |j, d| {
-                            alpha += gas[j] * k.w(d.length())
-                        });
-                        (1.0 - alpha.min(0.9)).powf(1.0 - e)
-                    })
-                    .collect();
-            }
-        }
-        // Gas to sites and growing bubbles: one draw from the liquid for all consumers.
-        let mut spawn: Vec<(DVec3, DVec3, f64)> = Vec::new();
-        if d_gas > 0.0 {
-            let mut want: Vec<f64> = Vec::with_capacity(n_sites + n);
-            for (k, s) in site_samples.iter().enumerate() {
-                // A site under liquid: the liquid on its side of the wall fills at least a fifth
-                // of its kernel.
-                let wet = s.shepard > 0.2;
-                want.push(if wet {
-                    nucleation::collection_rate(self.sites.critical_radius[k], d_gas, s.excess) * dt
-                } else {
-                    0.0
-                });
-            }
-            for i in 0..n {
-                let r = radius_of(self.bubbles.gas[i]);
-                // Growth: the diffusive flux to a sphere, 4 pi r D (G - G_sat), on the part of
-                // the bubble in the liquid.
-                let grow = bp.growth && !self.bubbles.dry[i];
-                want.push(if grow {
-                    4.0 * std::f64::consts::PI
-                        * r
-                        * d_gas
-                        * samples[i].excess
-                        * env.immersion[i]
-                        * dt
-                } else {
-                    0.0
-                });
-            }
-            let got = transfer::take(&lq, &mut self.liquid.gas, &want);
-            for k in 0..n_sites {
-                self.sites.collected[k] += got[k];
-                let r = self.sites.critical_radius[k];
-                let v = volume_of(r);
-                if self.sites.collected[k] >= v {
-                    self.sites.collected[k] -= v;
-                    let (x, nrm) = solids.to_world_at_step_end(
-                        self.sites.body[k] as usize,
-                        self.sites.local_x[k],
-                        self.sites.local_normal[k],
-                    );
-                    spawn.push((x + nrm * (1.001 * r), site_samples[k].velocity, v));
-                    self.sites.released[k] += 1;
-                    self.sites.critical_radius[k] = nucleation::critical_radius(
-                        &bp.nucleation,
-                        seed,
-                        k as u64,
-                        self.sites.released[k],
-                    );
-                    self.counters.nucleated += 1;
-                }
-            }
-            for i in 0..n {
-                self.bubbles.gas[i] += got[n_sites + i];
-            }
-        }
-        // Sources: a Poisson-like count per step (the expected count rounded at random).
-        let t = self.time;
-        for (k, src) in bp.sources.iter().enumerate() {
-            if t + dt <= src.start || t >= src.stop {
-                continue;
-            }
-            let span = (t + dt).min(src.stop) - t.max(src.start);
-            let count = (src.rate * span + random::uniform(seed, stream::SOURCE, k as u64, step, 0))
-                .floor() as u64;
-            for m in 0..count {
-                let u =
-                    |c: u64| random::uniform(seed, stream::SOURCE, k as u64, step, 1 + 4 * m + c);
-                let x = src.min + (src.max - src.min) * DVec3::new(u(0), u(1), u(2));
-                let r = src.min_radius + (src.max_radius - src.min_radius) * u(3);
-                let v = volume_of(r);
-                spawn.push((x, DVec3::ZERO, v));
-                self.counters.gas_emitted += v;
-                self.counters.sourced += 1;
-            }
-        }
-        lap(&mut self.counters.timings.gas_transfer);
-        // Pairs, bonds, wall bonds.
-        let radius: Vec<f64> = self.bubbles.gas.par_iter().map(|&g| radius_of(g)).collect();
-        if n > 0 {
-            let (bgrid, _, _) = self.bubble_grid.as_ref().expect("built above");
-            contacts::build(
-                &mut self.bubble_pairs,
-                bgrid,
-                &self.bubbles.x,
-                &radius,
-                &self.bubbles.dry,
-                &self.bubbles.id,
-                &self.bonds,
-                skin,
-                bond_reach,
-            );
-            let (x, dry) = (&self.bubbles.x, &self.bubbles.dry);
-            let cohere = bp.wall_cohesion;
-            self.bubbles
-                .wall_bond
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(i, wb)| {
-                    if !dry[i] || !cohere {
-                        *wb = false;
-                    } else if !*wb {
-                        let mut touching = false;
-                        solids.surfaces_near(x[i], radius[i], |_, _, _, _| touching = true);
-                        *wb = touching;
-                    }
-                });
-            lap(&mut self.counters.timings.bubble_pairs);
-            let rep = motion::advance(
-                &mut self.bubbles,
-                &radius,
-                &mut self.bubble_pairs,
-                Some(solids),
-                &env,
-                &model,
-                dt,
-                None,
-                10_000,
-            );
-            self.counters.bubble_substeps = rep.substeps;
-            lap(&mut self.counters.timings.bubble_motion);
-            if bp.two_way_coupling {
-                // The drag's reaction, spread by kernel weight over the liquid the bubble
-                // sampled at the step's start (its consumer neighbours): sum_b m_p dv_b = -J.
-                let m_p = v0 * self.params.liquid.rest_density;
-                let vl = &mut self.liquid.v;
-                for i in 0..n {
-                    let j = rep.liquid_impulse[i];
-                    let wsum = samples[i].shepard;
-                    if j == DVec3::ZERO || wsum <= 0.0 {
-                        continue;
-                    }
-                    lq.each(n_sites + i, |b, w| vl[b] -= j * (w / (wsum * m_p)));
-                }
-            }
-            self.bonds =
-                contacts::surviving_bonds(&self.bubble_pairs, &self.bubbles.id, &self.bubbles.dry);
-            // Coalescence, splitting, bursting: the commit point.
-            let events = foam::events(
-                &self.bubbles,
-                &radius,
-                &self.bubble_pairs,
-                bp,
-                seed,
-                step,
-                dt,
-            );
-            let applied = foam::apply(&mut self.bubbles, &events, &mut self.next_bubble_id);
-            self.counters.burst += applied.burst;
-            self.counters.coalesced += applied.merged;
-            self.counters.split += applied.split;
-            self.counters.gas_burst += applied.gas_burst;
-            self.counters.gas_released += applied.gas_burst;
-            // Bubbles that left the domain give their gas to the air.
-            let keep: Vec<bool> = self
-                .bubbles
-                .x
-                .iter()
-                .map(|&x| self.inside_domain(x))
-                .collect();
-            if keep.iter().any(|k| !k) {
-                for (i, k) in keep.iter().enumerate() {
-                    if !k {
-                        self.counters.gas_released += self.bubbles.gas[i];
-                        self.counters.bubbles_escaped += 1;
-                    }
-                }
-                self.bubbles.retain(&keep);
-            }
-        }
-        for (x, v, gas) in spawn {
-            self.bubbles
-                .push(self.next_bubble_id, x, v, gas, 0.0, false, false);
-            self.next_bubble_id += 1;
-        }
-        lap(&mut self.counters.timings.bubble_events);
         Ok(())
     }
 
     /// Adds a bubble (scripted scenes and tests); its gas counts as brought in by an emitter.
     /// Returns its id.
-    pub fn add_bubble(&mut self, x: DVec3, v: DVec3, radius: f64, dry: bool) -> u64 {
-        let id = self.next_bubble_id;
+    pub fn add_bubble(&mut self, x: DVec3, v: DVec3, radius: f64, dry: bool) -> Result<u64, FrothError> {
+        let (lo, hi) = (self.params.domain_min, self.params.domain_max);
+        if self.params.bubbles.is_none() {
+            return Err(FrothError::invalid_argument(
+                "add_bubble",
+                "a bubble",
+                "the scene has no [bubbles] section",
+            ));
+        }
+        if !x.is_finite() || !crate::liquid::inside(x, lo, hi) {
+            return Err(FrothError::invalid_argument(
+                "position",
+                format!("{x} m"),
+                &format!("a bubble must start inside the domain {lo} .. {hi} m"),
+            ));
+        }
+        let largest = 0.1f64.min(0.25 * (hi - lo).min_element());
+        if !(radius > 0.0 && radius <= largest) {
+            return Err(FrothError::invalid_argument(
+                "radius",
+                format!("{radius} m"),
+                &format!("a bubble's radius must be in (0, {largest}] m (0.1 m or a quarter of the domain)"),
+            ));
+        }
+        if !v.is_finite() || v.length() > self.speed_limit {
+            return Err(FrothError::invalid_argument(
+                "velocity",
+                format!("{v} m/s"),
+                &format!("must be finite and at most the guard's limit of {} m/s", self.speed_limit),
+            ));
+        }
         let gas = volume_of(radius);
-        self.bubbles.push(id, x, v, gas, 0.0, dry, false);
+        let id = self.carbonation.add(Bubble {
+            x,
+            v,
+            gas,
+            dry,
+            ..Default::default()
+        });
         self.counters.gas_emitted += gas;
-        self.next_bubble_id += 1;
-        id
+        Ok(id)
     }
 
     /// Gas in bubbles [m^3 at 1 atm].
     pub fn gas_in_bubbles(&self) -> f64 {
-        self.bubbles.gas.iter().sum()
+        self.bubbles().gas.iter().sum()
     }
     /// Gas collected at nucleation sites towards their next bubble [m^3 at 1 atm].
     pub fn gas_at_sites(&self) -> f64 {
-        self.sites.collected.iter().sum()
+        self.sites().collected.iter().sum()
     }
     /// All gas the run accounts for: dissolved, at sites, in bubbles, released to the air and
     /// carried out of the domain. Equals `gas_initial + gas_emitted` (to rounding).
@@ -917,7 +651,7 @@ impl World {
                 DVec3::Z
             }
         };
-        let b = &self.bubbles;
+        let b = self.bubbles();
         let n = b.len();
         let dry = b.dry.iter().filter(|d| **d).count();
         let r: Vec<f64> = b.gas.iter().map(|&g| radius_of(g)).collect();
@@ -953,148 +687,15 @@ impl World {
             },
         }
     }
+}
 
-    fn update_neighbors(&mut self, sort: bool) {
-        self.grid.build(&self.liquid.x);
-        if sort {
-            let perm = self.grid.sorted_permutation().to_vec();
-            self.liquid.permute(&perm);
-            self.grid.assume_sorted();
-        }
-        let h = self.kernel.support();
-        self.fluid_nb
-            .build(&self.liquid.x, &self.grid, &self.liquid.x, h, true);
-        liquid::pair_gradients(
-            &self.kernel,
-            &self.liquid.x,
-            &self.fluid_nb,
-            self.particle_volume,
-            &mut self.pair_grad,
-        );
-        self.scratch.resize(self.liquid.len());
-        self.contact.resize(self.liquid.len(), Default::default());
-        liquid::compute_contacts(&self.liquid.x, &self.solids, &mut self.contact);
-    }
-
-    fn compute_density(&mut self) {
-        let ctx = liquid_ctx!(self);
-        liquid::density_and_factor(
-            &ctx,
-            &mut self.scratch.density,
-            &mut self.scratch.alpha,
-            &mut self.scratch.n_neighbors,
-        );
-        self.fresh = true;
-    }
-
-    /// CFL: dt = cfl * 0.4 * d / v_max (Bender & Koschier's form), v_max including what gravity
-    /// adds over one step and the moving bodies; WCSPH also obeys the sound-speed limit. The
-    /// frame limit is met in at most two equal steps, so no tiny step is left before a frame.
-    fn time_step(&self, limit: f64) -> f64 {
-        let ts = &self.params.time_step;
-        let d = self.params.liquid.spacing();
-        let v = &self.liquid.v;
-        let mut vmax = reduce::max(v.len(), 0.0, |i| v[i].length());
-        if self.solids.any_moving {
-            vmax = vmax.max(self.solids.max_speed());
-        }
-        for p in &self.pours {
-            if p.active(self.time) {
-                vmax = vmax.max(p.params.speed);
-            }
-        }
-        vmax += self.params.gravity.length() * self.counters.last_dt.max(ts.min_dt);
-        let mut dt = if vmax > 0.0 {
-            ts.cfl * 0.4 * d / vmax
-        } else {
-            ts.max_dt
-        };
-        if let PressureSolver::Wcsph { speed_of_sound, .. } = self.params.liquid.pressure {
-            dt = dt.min(ts.cfl * 0.4 * d / (speed_of_sound + vmax));
-        }
-        dt = dt.clamp(ts.min_dt, ts.max_dt);
-        if dt >= limit {
-            limit
-        } else if 2.0 * dt > limit {
-            0.5 * limit
-        } else {
-            dt
-        }
-    }
-
-    fn guide_streams(&mut self) {
-        let t = self.time;
-        let pours = &self.pours;
-        let (x, v, g) = (&self.liquid.x, &mut self.liquid.v, &mut self.liquid.guide);
-        v.par_iter_mut()
-            .zip(g.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (vi, gi))| {
-                if *gi == 0 {
-                    return;
-                }
-                let p = &pours[*gi as usize - 1];
-                let along = (x[i] - p.params.position).dot(p.direction);
-                if p.active(t) && along < p.guide_length {
-                    *vi = p.velocity();
-                } else {
-                    *gi = 0;
-                }
-            });
-    }
-
-    fn emit(&mut self, t: f64, dt: f64) {
-        let mut new: Vec<(DVec3, DVec3, u8, f64)> = Vec::new();
-        for (k, p) in self.pours.iter_mut().enumerate() {
-            let gas = p.params.gas;
-            p.emit(t, dt, |x, v| new.push((x, v, (k + 1) as u8, gas)));
-        }
-        self.counters.emitted += new.len() as u64;
-        for (x, v, g, gas) in new {
-            self.counters.gas_emitted += gas * self.particle_volume;
-            self.spawn(x, v, g, gas);
-        }
-    }
-
-    fn remove_escaped(&mut self) {
-        let keep: Vec<bool> = self
-            .liquid
-            .x
-            .iter()
-            .map(|&x| self.inside_domain(x))
-            .collect();
-        let removed = keep.iter().filter(|k| !**k).count();
-        if removed > 0 {
-            let lost: f64 = keep
-                .iter()
-                .zip(&self.liquid.gas)
-                .filter(|(k, _)| !**k)
-                .map(|(_, g)| *g)
-                .sum();
-            self.counters.gas_removed += lost * self.particle_volume;
-            self.liquid.retain(&keep);
-            self.counters.removed += removed as u64;
-        }
-    }
-
-    fn check_finite(&self) -> Result<(), FrothError> {
-        let bad = self
-            .liquid
-            .x
-            .iter()
-            .zip(&self.liquid.v)
-            .position(|(x, v)| !x.is_finite() || !v.is_finite());
-        match bad {
-            None => Ok(()),
-            Some(i) => Err(FrothError::Diverged {
-                step: self.counters.steps,
-                time: self.time,
-                particle: self.liquid.id[i],
-                detail: format!(
-                    "position {:?} velocity {:?}; try a smaller time step (time_step.cfl or time_step.max) or more viscosity",
-                    self.liquid.x[i], self.liquid.v[i]
-                ),
-            }),
+impl LiquidParticle {
+    /// A particle at `x` moving at `v` (tests and scripted set-ups).
+    pub fn at(x: DVec3, v: DVec3) -> Self {
+        LiquidParticle {
+            x,
+            v,
+            ..Default::default()
         }
     }
 }

@@ -4,7 +4,7 @@
 mod common;
 use froth_core::bubbles::contacts::{self, Pairs};
 use froth_core::bubbles::motion::{self, Model, Surroundings};
-use froth_core::bubbles::{volume_of, BubbleParticles};
+use froth_core::bubbles::{volume_of, Bubble, BubbleParticles};
 use froth_core::params::*;
 use froth_core::{DVec3, World};
 use froth_nsearch::Grid;
@@ -41,8 +41,8 @@ fn world(
 }
 
 fn run_to(w: &mut World, t: f64) {
-    while w.time < t - 1e-12 {
-        w.step(t - w.time).unwrap();
+    while w.time() < t - 1e-12 {
+        w.step(t - w.time()).unwrap();
     }
 }
 
@@ -76,9 +76,9 @@ fn bubble_wall_restitution_matches_the_coefficient() {
             DVec3::new(0.0, 0.0, -0.05),
             r,
             true,
-        );
+        ).unwrap();
         run_to(&mut w, 0.2);
-        let v = w.bubbles.v[0];
+        let v = w.bubbles().v[0];
         let measured = v.z / 0.05;
         eprintln!("e = {e}: measured restitution {measured}");
         assert!(
@@ -86,9 +86,9 @@ fn bubble_wall_restitution_matches_the_coefficient() {
             "e = {e}: measured restitution {measured}"
         );
         assert!(
-            w.bubbles.x[0].z > r,
+            w.bubbles().x[0].z > r,
             "the bubble left the floor: z = {}",
-            w.bubbles.x[0].z
+            w.bubbles().x[0].z
         );
     }
 }
@@ -131,13 +131,13 @@ fn gas_is_conserved_with_every_mechanism_on() {
     let mut worst: f64 = 0.0;
     for k in 1..=8 {
         run_to(&mut w, 0.05 * k as f64);
-        let want = w.counters.gas_initial + w.counters.gas_emitted;
+        let want = w.counters().gas_initial + w.counters().gas_emitted;
         worst = worst.max((w.gas_total() - want).abs() / want);
     }
-    let c = &w.counters;
+    let c = &w.counters();
     eprintln!(
         "nucleated {} sourced {} coalesced {} split {} burst {} degassed {:.3e} released {:.3e} bubbles {} worst {worst:.2e}",
-        c.nucleated, c.sourced, c.coalesced, c.split, c.burst, c.gas_degassed, c.gas_released, w.bubbles.len()
+        c.nucleated, c.sourced, c.coalesced, c.split, c.burst, c.gas_degassed, c.gas_released, w.bubbles().len()
     );
     assert!(
         c.nucleated > 0
@@ -164,7 +164,7 @@ fn nucleation_rate_rises_with_concentration_and_diffusivity() {
         let mut w = World::new(p).unwrap();
         run_to(&mut w, 0.3);
         // Without growth, bursting or merging, bubbles hold what the sites gave them.
-        (w.counters.nucleated, w.gas_at_sites() + w.gas_in_bubbles())
+        (w.counters().nucleated, w.gas_at_sites() + w.gas_in_bubbles())
     };
     let (base, q_base) = count(0.1, 1e-5);
     let (rich, q_rich) = count(0.2, 1e-5);
@@ -209,12 +209,12 @@ fn burst_counts_follow_the_half_life() {
             DVec3::ZERO,
             1e-3,
             true,
-        );
+        ).unwrap();
     }
     let gas0 = w.gas_in_bubbles();
     for (t, p_survive) in [(0.2, 0.5), (0.4, 0.25)] {
         run_to(&mut w, t);
-        let left = w.bubbles.len() as f64;
+        let left = w.bubbles().len() as f64;
         let mean = n as f64 * p_survive;
         let sd = (n as f64 * p_survive * (1.0 - p_survive)).sqrt();
         eprintln!("t = {t}: {left} left, expected {mean} +- {sd:.1}");
@@ -224,8 +224,8 @@ fn burst_counts_follow_the_half_life() {
             3.0 * sd
         );
     }
-    assert_eq!(w.counters.burst as usize, n - w.bubbles.len());
-    let released = w.counters.gas_burst;
+    assert_eq!(w.counters().burst as usize, n - w.bubbles().len());
+    let released = w.counters().gas_burst;
     assert!(((released + w.gas_in_bubbles()) / gas0 - 1.0).abs() < 1e-12);
 }
 
@@ -245,15 +245,13 @@ fn dry_foam_raft_holds_under_a_push_and_parts_under_a_pull() {
         let mut b = BubbleParticles::default();
         for j in 0..side {
             for i in 0..side {
-                b.push(
-                    (j * side + i) as u64,
-                    DVec3::new(0.05 + 1.98 * r * i as f64, 0.05 + 1.98 * r * j as f64, 0.05),
-                    DVec3::ZERO,
-                    volume_of(r),
-                    0.0,
-                    true,
-                    false,
-                );
+                b.push(Bubble {
+                    id: (j * side + i) as u64,
+                    x: DVec3::new(0.05 + 1.98 * r * i as f64, 0.05 + 1.98 * r * j as f64, 0.05),
+                    gas: volume_of(r),
+                    dry: true,
+                    ..Default::default()
+                });
             }
         }
         let mut grid = Grid::new(DVec3::ZERO, DVec3::splat(0.2), 2.0 * r + 2.0 * r).unwrap();
@@ -396,11 +394,11 @@ fn growing_bubbles_grow_and_rise_faster() {
         p.liquid.gas_diffusivity = 3e-5;
         let mut w = World::new(p).unwrap();
         run_to(&mut w, 0.25);
-        let n = w.bubbles.len() as f64;
-        let z = w.bubbles.x.iter().map(|x| x.z).sum::<f64>() / n;
-        let vz = w.bubbles.v.iter().map(|v| v.z).sum::<f64>() / n;
+        let n = w.bubbles().len() as f64;
+        let z = w.bubbles().x.iter().map(|x| x.z).sum::<f64>() / n;
+        let vz = w.bubbles().v.iter().map(|v| v.z).sum::<f64>() / n;
         let d = w
-            .bubbles
+            .bubbles()
             .gas
             .iter()
             .map(|&g| 2.0 * froth_core::bubbles::radius_of(g))
@@ -448,9 +446,9 @@ fn dry_bubbles_cling_to_walls() {
         let mut w = World::new(p).unwrap();
         let r = 1e-3;
         // Touching the x = 0 wall, 8 cm up.
-        w.add_bubble(DVec3::new(0.999 * r, 0.025, 0.08), DVec3::ZERO, r, true);
+        w.add_bubble(DVec3::new(0.999 * r, 0.025, 0.08), DVec3::ZERO, r, true).unwrap();
         run_to(&mut w, 0.2);
-        0.08 - w.bubbles.x[0].z
+        0.08 - w.bubbles().x[0].z
     };
     let stuck = fall(true);
     let free = fall(false);
@@ -488,17 +486,17 @@ fn two_way_coupling_conserves_momentum() {
             v0,
             0.8e-3,
             false,
-        );
+        ).unwrap();
     }
     let m_p = w.particle_mass();
-    let liquid_momentum = |w: &World| w.liquid.v.iter().fold(DVec3::ZERO, |a, &v| a + v * m_p);
+    let liquid_momentum = |w: &World| w.liquid().v.iter().fold(DVec3::ZERO, |a, &v| a + v * m_p);
     let p0 = liquid_momentum(&w);
     run_to(&mut w, 0.03);
     // Bubble inertia in the liquid: gas plus added mass (all stay inside, immersion 1).
-    let bp = w.params.bubbles.clone().unwrap();
-    let rho = w.params.liquid.rest_density;
-    let lost = (0..w.bubbles.len()).fold(DVec3::ZERO, |a, i| {
-        a + (v0 - w.bubbles.v[i]) * (w.bubbles.gas[i] * (bp.gas_density + bp.added_mass * rho))
+    let bp = w.params().bubbles.clone().unwrap();
+    let rho = w.params().liquid.rest_density;
+    let lost = (0..w.bubbles().len()).fold(DVec3::ZERO, |a, i| {
+        a + (v0 - w.bubbles().v[i]) * (w.bubbles().gas[i] * (bp.gas_density + bp.added_mass * rho))
     });
     let gained = liquid_momentum(&w) - p0;
     eprintln!("bubbles lost {lost:?} N s, liquid gained {gained:?} N s");
@@ -521,15 +519,15 @@ fn site_count_matches_density_times_area() {
     // Outer box surface less the opening, plus the cavity (floor and four walls).
     let area = 2.0 * (ao * ao + 2.0 * ao * co) - a * a + a * a + 4.0 * a * c;
     let expected = 1e5 * area;
-    let n = w.sites.len() as f64;
+    let n = w.sites().len() as f64;
     eprintln!("sites {n}, expected {expected:.0} (area {area:.5} m^2)");
     assert!(
         (n / expected - 1.0).abs() < 0.04,
         "{n} sites for {expected:.0} expected"
     );
     // Every site lies on the surface.
-    for k in 0..w.sites.len() {
-        let (phi, _) = w.solids.local_distance(0, w.sites.local_x[k]);
+    for k in 0..w.sites().len() {
+        let (phi, _) = w.solids().local_distance(0, w.sites().local_x[k]);
         assert!(phi.abs() < 1e-9, "site {k} is {phi} m off the surface");
     }
 }
@@ -567,15 +565,15 @@ fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
     });
     let mut w = World::new(p).unwrap();
     let mut checked = 0;
-    while w.time < 0.4 - 1e-12 {
-        w.step(0.4 - w.time).unwrap();
-        let (pos, rot) = w.solids.bodies[1].pose;
-        for i in 0..w.bubbles.len() {
-            if w.bubbles.age[i] == 0.0 {
+    while w.time() < 0.4 - 1e-12 {
+        w.step(0.4 - w.time()).unwrap();
+        let (pos, rot) = w.solids().bodies[1].pose;
+        for i in 0..w.bubbles().len() {
+            if w.bubbles().age[i] == 0.0 {
                 let (phi, _) = w
-                    .solids
-                    .local_distance(1, rot.inverse() * (w.bubbles.x[i] - pos));
-                let r = froth_core::bubbles::radius_of(w.bubbles.gas[i]);
+                    .solids()
+                    .local_distance(1, rot.inverse() * (w.bubbles().x[i] - pos));
+                let r = froth_core::bubbles::radius_of(w.bubbles().gas[i]);
                 assert!(
                     (phi - 1.001 * r).abs() < 0.05 * r,
                     "new bubble {phi} m from the block, radius {r}"
@@ -610,11 +608,11 @@ fn hindered_drag_slows_a_dense_cloud() {
                 0.017 + 0.0033 * j as f64,
                 0.02 + 0.0033 * l as f64,
             );
-            w.add_bubble(x, DVec3::ZERO, r, false);
+            w.add_bubble(x, DVec3::ZERO, r, false).unwrap();
         }
         run_to(&mut w, 0.1);
-        let n = w.bubbles.len() as f64;
-        let vz = w.bubbles.v.iter().map(|v| v.z).sum::<f64>() / n;
+        let n = w.bubbles().len() as f64;
+        let vz = w.bubbles().v.iter().map(|v| v.z).sum::<f64>() / n;
         let alpha = 216.0 * volume_of(r) / (6.0 * 0.0033f64).powi(3);
         (vz, alpha)
     };
@@ -648,9 +646,9 @@ fn corner_collision_reflects_both_components_with_the_restitution() {
         DVec3::new(-v0, 0.0, -v0),
         r,
         true,
-    );
+    ).unwrap();
     run_to(&mut w, 0.2);
-    let v = w.bubbles.v[0];
+    let v = w.bubbles().v[0];
     eprintln!(
         "corner bounce: v = {v:?} (set e = 0.5: {:.3}, {:.3})",
         v.x / v0,

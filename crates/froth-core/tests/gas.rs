@@ -20,28 +20,28 @@ fn gaussian_spreads_as_analytic_and_gas_is_conserved() {
     let c = DVec3::splat(0.1);
     let s0 = 0.02; // initial standard deviation [m], 4 particle spacings
     for i in 0..w.n_liquid() {
-        let q = (w.liquid.x[i] - c).length_squared();
-        w.liquid.gas[i] = 0.15 * (-q / (2.0 * s0 * s0)).exp();
+        let q = (w.liquid().x[i] - c).length_squared();
+        w.liquid_mut().gas[i] = 0.15 * (-q / (2.0 * s0 * s0)).exp();
     }
     let total0 = w.gas_dissolved();
     let variance = |w: &World| -> f64 {
         let (mut m0, mut m2) = (0.0, 0.0);
         for i in 0..w.n_liquid() {
-            let g = w.liquid.gas[i];
+            let g = w.liquid().gas[i];
             m0 += g;
-            m2 += g * (w.liquid.x[i] - c).length_squared();
+            m2 += g * (w.liquid().x[i] - c).length_squared();
         }
         m2 / (3.0 * m0)
     };
     let v0 = variance(&w);
     let t_end = 0.5;
-    while w.time < t_end - 1e-12 {
-        w.step(t_end - w.time).unwrap();
+    while w.time() < t_end - 1e-12 {
+        w.step(t_end - w.time()).unwrap();
     }
     let v1 = variance(&w);
     let grown = v1 - v0;
     let expected = 2.0 * d * t_end;
-    let drift = w.liquid.v.iter().map(|v| v.length()).fold(0.0, f64::max);
+    let drift = w.liquid().v.iter().map(|v| v.length()).fold(0.0, f64::max);
     println!("variance {v0:.4e} -> {v1:.4e}: grew {grown:.4e}, analytic {expected:.4e}; max speed {drift:.2e}");
     assert!(drift < 1e-3, "the liquid should stay at rest");
     assert!(
@@ -57,9 +57,9 @@ fn gaussian_spreads_as_analytic_and_gas_is_conserved() {
     let s2 = s0 * s0 + expected;
     let (mut err2, mut ref2) = (0.0, 0.0);
     for i in 0..w.n_liquid() {
-        let q = (w.liquid.x[i] - c).length_squared();
+        let q = (w.liquid().x[i] - c).length_squared();
         let exact = 0.15 * (s0 * s0 / s2).powf(1.5) * (-q / (2.0 * s2)).exp();
-        err2 += (w.liquid.gas[i] - exact).powi(2);
+        err2 += (w.liquid().gas[i] - exact).powi(2);
         ref2 += exact * exact;
     }
     let rms = (err2 / ref2).sqrt();
@@ -79,7 +79,7 @@ fn uniform_gas_stays_uniform() {
         w.step(1.0).unwrap();
     }
     let (lo, hi) = w
-        .liquid
+        .liquid()
         .gas
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, b), &g| (a.min(g), b.max(g)));
@@ -107,21 +107,21 @@ fn free_surface_degasses_at_its_rate_and_the_inside_keeps_its_gas() {
     let inside =
         |x: DVec3| x.z < 0.05 && x.z > 0.02 && x.x > 0.02 && x.x < 0.08 && x.y > 0.02 && x.y < 0.08;
     let ids_deep: Vec<u64> = (0..w.n_liquid())
-        .filter(|&i| inside(w.liquid.x[i]))
-        .map(|i| w.liquid.id[i])
+        .filter(|&i| inside(w.liquid().x[i]))
+        .map(|i| w.liquid().id[i])
         .collect();
     let t = 0.5;
-    while w.time < t - 1e-12 {
-        w.step(t - w.time).unwrap();
+    while w.time() < t - 1e-12 {
+        w.step(t - w.time()).unwrap();
     }
     let mut deep_lost: f64 = 0.0;
     let mut top_excess = Vec::new();
     for i in 0..w.n_liquid() {
-        if ids_deep.binary_search(&w.liquid.id[i]).is_ok() {
-            deep_lost = deep_lost.max((g0 - w.liquid.gas[i]) / (g0 - sat));
+        if ids_deep.binary_search(&w.liquid().id[i]).is_ok() {
+            deep_lost = deep_lost.max((g0 - w.liquid().gas[i]) / (g0 - sat));
         }
-        if w.liquid.x[i].z > 0.1 - 2.0 * r {
-            top_excess.push((w.liquid.gas[i] - sat) / (g0 - sat));
+        if w.liquid().x[i].z > 0.1 - 2.0 * r {
+            top_excess.push((w.liquid().gas[i] - sat) / (g0 - sat));
         }
     }
     let mean_top = top_excess.iter().sum::<f64>() / top_excess.len() as f64;
@@ -135,7 +135,7 @@ fn free_surface_degasses_at_its_rate_and_the_inside_keeps_its_gas() {
         mean_top >= full_rate - 1e-12 && mean_top < 0.8,
         "top layer kept {mean_top} of its excess"
     );
-    let c = &w.counters;
+    let c = &w.counters();
     let budget = w.gas_dissolved() + c.gas_released + c.gas_removed - c.gas_initial;
     assert!(budget.abs() < 1e-12 * c.gas_initial, "budget {budget}");
     assert!(c.gas_degassed > 0.0);

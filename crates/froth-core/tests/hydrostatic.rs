@@ -14,10 +14,10 @@ fn run(pressure: froth_core::params::PressureSolver, t_end: f64) -> (World, f64)
     p.liquid.viscosity = froth_core::params::Viscosity::Laminar { kinematic: 1e-3 };
     let mut w = World::new(p).unwrap();
     let mut mean_v_late: f64 = 0.0;
-    while w.time < t_end - 1e-12 {
-        w.step(t_end - w.time).unwrap();
-        if w.time > 0.75 * t_end {
-            let vm = w.liquid.v.iter().map(|v| v.length()).sum::<f64>() / w.n_liquid() as f64;
+    while w.time() < t_end - 1e-12 {
+        w.step(t_end - w.time()).unwrap();
+        if w.time() > 0.75 * t_end {
+            let vm = w.liquid().v.iter().map(|v| v.length()).sum::<f64>() / w.n_liquid() as f64;
             mean_v_late = mean_v_late.max(vm);
         }
     }
@@ -25,14 +25,14 @@ fn run(pressure: froth_core::params::PressureSolver, t_end: f64) -> (World, f64)
 }
 
 fn check_pressure(w: &mut World, tol_rel: f64) {
-    let rho0 = w.params.liquid.rest_density;
+    let rho0 = w.params().liquid.rest_density;
     let g = 9.81;
     let top =
-        w.liquid.x.iter().map(|x| x.z).fold(f64::MIN, f64::max) + w.params.liquid.particle_radius;
+        w.liquid().x.iter().map(|x| x.z).fold(f64::MIN, f64::max) + w.params().liquid.particle_radius;
     let p = w.pressures();
     // Compare in the lower two thirds, away from the walls' first layer.
     let (mut err2, mut ref2, mut count) = (0.0, 0.0, 0);
-    for (i, x) in w.liquid.x.iter().enumerate() {
+    for (i, x) in w.liquid().x.iter().enumerate() {
         if x.z < 0.6 * top && x.x > 0.02 && x.x < 0.08 && x.y > 0.02 && x.y < 0.08 {
             let expect = rho0 * g * (top - x.z);
             err2 += (p[i] - expect).powi(2);
@@ -57,7 +57,7 @@ fn dfsph_column_is_hydrostatic_and_still() {
         *max_density_error = 1e-4;
     }
     let (mut w, vmax) = run(solver, 1.5);
-    let c = w.counters.clone();
+    let c = w.counters().clone();
     println!(
         "steps {} density err {:.2e} (worst {:.2e}) iters {} div iters {} vmax(late) {vmax:.4}",
         c.steps,
@@ -91,10 +91,10 @@ fn wcsph_column_is_hydrostatic() {
     let (mut w, vmax) = run(pressure, 1.0);
     println!(
         "wcsph steps {} mean compression {:.2e} vmax(late) {vmax:.4}",
-        w.counters.steps, w.counters.density_error
+        w.counters().steps, w.counters().density_error
     );
     // Weak compressibility: rho/rho0 - 1 ~ g H / c^2 = 0.3 % at the bottom.
-    assert!(w.counters.density_error < 0.01);
+    assert!(w.counters().density_error < 0.01);
     assert!(vmax < 0.02, "still water moved at a mean {vmax} m/s");
     check_pressure(&mut w, 0.1);
 }
@@ -117,8 +117,8 @@ fn dfsph_pressure_converges_to_rho_g_h() {
     let mut p = common::column(0.005, size, solver, 2);
     p.liquid.viscosity = froth_core::params::Viscosity::Laminar { kinematic: 1e-3 };
     let mut w = World::new(p).unwrap();
-    while w.time < 0.05 - 1e-12 {
-        w.step(0.05 - w.time).unwrap();
+    while w.time() < 0.05 - 1e-12 {
+        w.step(0.05 - w.time()).unwrap();
     }
     check_pressure(&mut w, 0.05);
 }

@@ -1,8 +1,9 @@
 //! Python bindings of the froth engine: the private module `froth._froth`.
 //! The Python package `froth` (python/froth) wraps these in its API and command line.
 
-use froth_core::World as CoreWorld;
-use froth_io::Column;
+use froth_core::columns::ColumnValues;
+use froth_core::{FrothError, World as CoreWorld};
+use froth_io::checkpoint;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
@@ -21,6 +22,47 @@ create_exception!(
     PyRuntimeError,
     "The simulation cannot go on (it diverged or was set up wrongly)."
 );
+create_exception!(
+    _froth,
+    CheckpointError,
+    PyValueError,
+    "A checkpoint that cannot be read or does not belong to this scene and engine."
+);
+
+/// The Python exception for an engine error: bad parameters and runs too large for the
+/// machine are the scene's fault (SceneError), bad arguments ValueError, the rest
+/// SimulationError.
+fn py_err(e: FrothError) -> PyErr {
+    match e {
+        FrothError::InvalidParameter { .. } | FrothError::TooLarge { .. } | FrothError::Geometry { .. } => {
+            SceneError::new_err(e.to_string())
+        }
+        FrothError::InvalidArgument { .. } => PyValueError::new_err(e.to_string()),
+        FrothError::State(_) => CheckpointError::new_err(e.to_string()),
+        _ => SimulationError::new_err(e.to_string()),
+    }
+}
+
+/// Memory a run may use on this machine [bytes]: 90 % of its physical memory (0: unknown, no
+/// limit).
+fn machine_memory() -> u64 {
+    std::fs::read_to_string("/proc/meminfo")
+        .ok()
+        .and_then(|m| {
+            m.lines()
+                .find(|l| l.starts_with("MemTotal:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024 / 10 * 9)
+}
+
+/// The engine parameters of a checked scene, with this machine's memory as the limit.
+fn world_params(scene: &froth_scene::LoadedScene, threads: usize, seed: Option<u64>) -> PyResult<froth_core::params::WorldParams> {
+    let mut params = froth_scene::build(scene, threads, seed).map_err(|e| SceneError::new_err(e.to_string()))?;
+    params.memory_limit = machine_memory();
+    Ok(params)
+}
 
 /// A checked scene.
 #[pyclass(module = "froth._froth")]
@@ -100,9 +142,11 @@ impl Scene {
     fn solids(&self) -> PyResult<SolidSet> {
         let params = froth_scene::build(&self.inner, 1, None)
             .map_err(|e| SceneError::new_err(e.to_string()))?;
-        froth_core::solids::Solids::for_liquid(&params.solids, &params.liquid, 0.0)
+        let lp = &params.liquid;
+        let res = froth_core::resolution::Resolution::new(lp.kernel, lp.particle_radius, lp.support_factor);
+        froth_core::solids::Solids::new(&params.solids, &res, 0.0)
             .map(|inner| SolidSet { inner })
-            .map_err(SceneError::new_err)
+            .map_err(py_err)
     }
     /// Every solid's closed surface at time `time` [s], in world coordinates, as
     /// (name, shape, vertices (N, 3) [m], triangles (M, 3)); shape is "glass", "container",
@@ -201,10 +245,8 @@ fn load_scene(path: &str, overrides: Vec<(String, String)>, preview: bool) -> Py
 #[pyclass(module = "froth._froth", unsendable)]
 struct World {
     inner: CoreWorld,
-}
-
-fn v3(v: &[glam::DVec3]) -> Vec<[f64; 3]> {
-    v.iter().map(|p| [p.x, p.y, p.z]).collect()
+    /// The resolved scene the world was built from (checkpoints carry it).
+    scene: String,
 }
 
 fn array3<'py>(py: Python<'py>, v: &[glam::DVec3]) -> Bound<'py, PyArray2<f64>> {
@@ -215,34 +257,109 @@ fn array3<'py>(py: Python<'py>, v: &[glam::DVec3]) -> Bound<'py, PyArray2<f64>> 
         .into_pyarray(py)
 }
 
+/// Column values as a numpy array: (n, 3) float64 for vectors, float64, uint64 or bool.
+fn column_array<'py>(py: Python<'py>, v: ColumnValues) -> Bound<'py, PyAny> {
+    match v {
+        ColumnValues::F64(v) => v.into_pyarray(py).into_any(),
+        ColumnValues::U64(v) => v.into_pyarray(py).into_any(),
+        ColumnValues::Bool(v) => v.into_pyarray(py).into_any(),
+        ColumnValues::Vec3(v) => array3(py, &v).into_any(),
+    }
+}
+
+fn f64_column(v: ColumnValues) -> Vec<f64> {
+    match v {
+        ColumnValues::F64(v) => v,
+        other => panic!("not a float column: {other:?}"),
+    }
+}
+
+fn checkpoint_err(e: froth_io::IoError) -> PyErr {
+    CheckpointError::new_err(e.to_string())
+}
+
 #[pymethods]
 impl World {
-    /// Builds the world of a scene. `threads` = 0 uses all cores; `seed` overrides the scene's.
+    /// Builds the world of a scene. `threads` = 0 uses all cores (more than the machine's
+    /// cores are not used); `seed` overrides the scene's. A run estimated to need more memory
+    /// than this machine has is refused (SceneError) before anything is allocated.
     #[new]
     #[pyo3(signature = (scene, threads = 0, seed = None))]
     fn new(py: Python<'_>, scene: &Scene, threads: usize, seed: Option<u64>) -> PyResult<Self> {
-        let params = froth_scene::build(&scene.inner, threads, seed)
-            .map_err(|e| SceneError::new_err(e.to_string()))?;
-        let inner = py
-            .detach(|| CoreWorld::new(params))
-            .map_err(|e| SimulationError::new_err(e.to_string()))?;
-        Ok(World { inner })
+        let params = world_params(&scene.inner, threads, seed)?;
+        let inner = py.detach(|| CoreWorld::new(params)).map_err(py_err)?;
+        Ok(World {
+            inner,
+            scene: scene.inner.to_toml(),
+        })
     }
 
-    /// Advances one time step of at most `max_dt` seconds; returns the step taken.
+    /// A world restored from the checkpoint file `path`, with the scene it holds (or `scene`,
+    /// which must be the same resolved scene). Raises CheckpointError for a damaged file, or
+    /// one written by another engine version or for another scene.
+    #[staticmethod]
+    #[pyo3(signature = (path, threads = 0, scene = None))]
+    fn load(py: Python<'_>, path: &str, threads: usize, scene: Option<&Scene>) -> PyResult<Self> {
+        let file = PathBuf::from(path);
+        let (header, state) = checkpoint::read(&file).map_err(checkpoint_err)?;
+        let loaded = match scene {
+            Some(s) => s.inner.clone(),
+            None => froth_scene::load_str(&header.scene, &file, &[], false)
+                .map_err(|e| CheckpointError::new_err(format!("{path}: the scene it holds: {e}")))?,
+        };
+        let text = loaded.to_toml();
+        checkpoint::compatible(&header, &text).map_err(|m| CheckpointError::new_err(format!("{path}: {m}")))?;
+        let params = world_params(&loaded, threads, None)?;
+        let inner = py
+            .detach(|| CoreWorld::restore(params, state))
+            .map_err(|e| CheckpointError::new_err(format!("{path}: {e}")))?;
+        Ok(World { inner, scene: text })
+    }
+
+    /// Saves the whole persistent state into the checkpoint file `path` (atomically).
+    fn save(&self, py: Python<'_>, path: &str) -> PyResult<()> {
+        let state = self.inner.state();
+        let times = vec![self.inner.time()];
+        let header = checkpoint::header(&state, &self.scene, 0, times);
+        let bytes = py.detach(|| checkpoint::encode(&header, &state));
+        froth_io::write_atomic(&PathBuf::from(path), &bytes).map_err(|e| PyOSError::new_err(e.to_string()))
+    }
+
+    /// Writes a checkpoint of this world after frame `frame` into the run directory
+    /// `run_dir` (`checkpoints/frame_NNNNN.ckpt`), with the times of frames 0..=frame; reads
+    /// it back, then keeps the newest two. Returns its path.
+    fn save_checkpoint(&self, py: Python<'_>, run_dir: &str, frame: u64, frame_times: Vec<f64>) -> PyResult<String> {
+        let state = self.inner.state();
+        let header = checkpoint::header(&state, &self.scene, frame, frame_times);
+        py.detach(|| checkpoint::save(&PathBuf::from(run_dir), &header, &state))
+            .map(|p| p.display().to_string())
+            .map_err(|e| PyOSError::new_err(e.to_string()))
+    }
+
+    /// Advances one time step of at most `max_dt` seconds (a positive number; inf: no limit);
+    /// returns the step taken.
     fn step(&mut self, py: Python<'_>, max_dt: f64) -> PyResult<f64> {
         let w = &mut self.inner;
-        py.detach(|| w.step(max_dt))
-            .map_err(|e| SimulationError::new_err(e.to_string()))
+        py.detach(|| w.step(max_dt)).map_err(py_err)
     }
 
+    /// The resolved scene the world runs (TOML).
+    #[getter]
+    fn scene_toml(&self) -> String {
+        self.scene.clone()
+    }
+    /// Threads the world runs on (the request, at most the machine's cores).
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.threads()
+    }
     #[getter]
     fn time(&self) -> f64 {
-        self.inner.time
+        self.inner.time()
     }
     #[getter]
     fn steps(&self) -> u64 {
-        self.inner.counters.steps
+        self.inner.counters().steps
     }
     #[getter]
     fn n_liquid(&self) -> usize {
@@ -250,36 +367,36 @@ impl World {
     }
     #[getter]
     fn emitted(&self) -> u64 {
-        self.inner.counters.emitted
+        self.inner.counters().emitted
     }
     #[getter]
     fn removed(&self) -> u64 {
-        self.inner.counters.removed
+        self.inner.counters().removed
     }
     #[getter]
     fn last_dt(&self) -> f64 {
-        self.inner.counters.last_dt
+        self.inner.counters().last_dt
     }
     #[getter]
     fn density_error(&self) -> f64 {
-        self.inner.counters.density_error
+        self.inner.counters().density_error
     }
     #[getter]
     fn worst_density_error(&self) -> f64 {
-        self.inner.counters.worst_density_error
+        self.inner.counters().worst_density_error
     }
     /// Steps whose density solve ended above its tolerance (at max_iterations).
     #[getter]
     fn steps_over_tolerance(&self) -> u64 {
-        self.inner.counters.steps_over_tolerance
+        self.inner.counters().steps_over_tolerance
     }
     #[getter]
     fn density_iterations(&self) -> usize {
-        self.inner.counters.density_iterations
+        self.inner.counters().density_iterations
     }
     #[getter]
     fn divergence_iterations(&self) -> usize {
-        self.inner.counters.divergence_iterations
+        self.inner.counters().divergence_iterations
     }
     /// Mass of one liquid particle [kg].
     #[getter]
@@ -288,24 +405,58 @@ impl World {
     }
     #[getter]
     fn particle_radius(&self) -> f64 {
-        self.inner.params.liquid.particle_radius
+        self.inner.params().liquid.particle_radius
     }
     #[getter]
     fn rest_density(&self) -> f64 {
-        self.inner.params.liquid.rest_density
+        self.inner.params().liquid.rest_density
+    }
+
+    /// The column table of store `store` ("liquid", "bubbles" or "sites"): per column its
+    /// name, kind, unit, whether it is stored or derived, its name in frame files (None: not
+    /// exported) and its documentation.
+    fn columns(&self, store: &str) -> PyResult<Vec<std::collections::BTreeMap<&'static str, Option<String>>>> {
+        let table = froth_core::output::table(store).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "store = {store}: one of {}",
+                froth_core::output::STORES.join(", ")
+            ))
+        })?;
+        Ok(table
+            .iter()
+            .map(|c| {
+                [
+                    ("name", Some(c.name.to_string())),
+                    ("kind", Some(c.kind.name().to_string())),
+                    ("unit", Some(c.unit.to_string())),
+                    ("stored", Some(c.stored.to_string())),
+                    ("export", c.export.map(str::to_string)),
+                    ("doc", Some(c.doc.trim().to_string())),
+                ]
+                .into_iter()
+                .collect()
+            })
+            .collect())
+    }
+
+    /// Column `name` of store `store` as a numpy array (SI units: `columns(store)` gives
+    /// them): (n, 3) float64 for vectors, float64, uint64 or bool otherwise.
+    fn column<'py>(&mut self, py: Python<'py>, store: &str, name: &str) -> PyResult<Bound<'py, PyAny>> {
+        let v = self.inner.column(store, name).map_err(py_err)?;
+        Ok(column_array(py, v))
     }
 
     /// Positions [m], shape (n, 3).
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array3(py, &self.inner.liquid.x)
+        array3(py, &self.inner.liquid().x)
     }
     /// Velocities [m/s], shape (n, 3).
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array3(py, &self.inner.liquid.v)
+        array3(py, &self.inner.liquid().v)
     }
     /// Dissolved gas of each particle (gas volume per liquid volume).
     fn gas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.liquid.gas.clone().into_pyarray(py)
+        self.inner.liquid().gas.clone().into_pyarray(py)
     }
     /// Gas dissolved in the liquid [m^3 at 1 atm].
     #[getter]
@@ -315,91 +466,77 @@ impl World {
     /// Gas brought in by emitters so far [m^3 at 1 atm].
     #[getter]
     fn gas_emitted(&self) -> f64 {
-        self.inner.counters.gas_emitted
+        self.inner.counters().gas_emitted
     }
     /// Gas carried out of the domain by removed particles [m^3 at 1 atm].
     #[getter]
     fn gas_removed(&self) -> f64 {
-        self.inner.counters.gas_removed
+        self.inner.counters().gas_removed
     }
     /// Stable particle ids.
     fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
-        self.inner.liquid.id.clone().into_pyarray(py)
+        self.inner.liquid().id.clone().into_pyarray(py)
     }
     /// Densities [kg/m^3] at the current positions.
-    fn densities<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.densities().into_pyarray(py)
+    fn densities<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(f64_column(self.inner.column("liquid", "density").map_err(py_err)?).into_pyarray(py))
     }
     /// Pressures [Pa].
-    fn pressures<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.pressures().into_pyarray(py)
+    fn pressures<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(f64_column(self.inner.column("liquid", "pressure").map_err(py_err)?).into_pyarray(py))
     }
     /// Whether the scene simulates bubbles.
     #[getter]
     fn has_bubbles(&self) -> bool {
-        self.inner.params.bubbles.is_some()
+        self.inner.params().bubbles.is_some()
     }
     #[getter]
     fn n_bubbles(&self) -> usize {
-        self.inner.bubbles.len()
+        self.inner.bubbles().len()
     }
     /// Bubble centres [m], shape (n, 3).
     fn bubble_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array3(py, &self.inner.bubbles.x)
+        array3(py, &self.inner.bubbles().x)
     }
     /// Bubble velocities [m/s], shape (n, 3).
     fn bubble_velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        array3(py, &self.inner.bubbles.v)
+        array3(py, &self.inner.bubbles().v)
     }
     /// Bubble radii [m].
-    fn bubble_radii<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner
-            .bubbles
-            .gas
-            .iter()
-            .map(|&g| froth_core::bubbles::radius_of(g))
-            .collect::<Vec<_>>()
-            .into_pyarray(py)
+    fn bubble_radii<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(f64_column(self.inner.column("bubbles", "radius").map_err(py_err)?).into_pyarray(py))
     }
     /// Bubble gas volumes [m^3 at 1 atm].
     fn bubble_gas<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.bubbles.gas.clone().into_pyarray(py)
+        self.inner.bubbles().gas.clone().into_pyarray(py)
     }
     fn bubble_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
-        self.inner.bubbles.id.clone().into_pyarray(py)
+        self.inner.bubbles().id.clone().into_pyarray(py)
     }
     /// True for bubbles in dry foam.
     fn bubble_dry(&self) -> Vec<bool> {
-        self.inner.bubbles.dry.clone()
+        self.inner.bubbles().dry.clone()
     }
     /// Bubble ages [s].
     fn bubble_ages<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.inner.bubbles.age.clone().into_pyarray(py)
+        self.inner.bubbles().age.clone().into_pyarray(py)
     }
-    /// Adds a bubble of radius `radius` [m] at `position` (for tests and scripted scenes).
+    /// Adds a bubble of radius `radius` [m] at `position` [m] inside the domain (for tests and
+    /// scripted scenes); returns its id.
     #[pyo3(signature = (position, radius, velocity = [0.0, 0.0, 0.0], dry = false))]
-    fn add_bubble(
-        &mut self,
-        position: [f64; 3],
-        radius: f64,
-        velocity: [f64; 3],
-        dry: bool,
-    ) -> PyResult<u64> {
-        if !(radius > 0.0 && radius.is_finite()) {
-            return Err(PyValueError::new_err(format!(
-                "radius must be a positive number of metres, got {radius}"
-            )));
-        }
-        Ok(self.inner.add_bubble(
-            glam::DVec3::from_array(position),
-            glam::DVec3::from_array(velocity),
-            radius,
-            dry,
-        ))
+    fn add_bubble(&mut self, position: [f64; 3], radius: f64, velocity: [f64; 3], dry: bool) -> PyResult<u64> {
+        self.inner
+            .add_bubble(
+                glam::DVec3::from_array(position),
+                glam::DVec3::from_array(velocity),
+                radius,
+                dry,
+            )
+            .map_err(py_err)
     }
     #[getter]
     fn n_sites(&self) -> usize {
-        self.inner.sites.len()
+        self.inner.sites().len()
     }
     /// Gas in bubbles, at nucleation sites, released to the air, and all gas accounted for
     /// [m^3 at 1 atm]; `gas_total` equals `gas_initial + gas_emitted`.
@@ -413,7 +550,7 @@ impl World {
     }
     #[getter]
     fn gas_released(&self) -> f64 {
-        self.inner.counters.gas_released
+        self.inner.counters().gas_released
     }
     #[getter]
     fn gas_total(&self) -> f64 {
@@ -421,12 +558,12 @@ impl World {
     }
     #[getter]
     fn gas_initial(&self) -> f64 {
-        self.inner.counters.gas_initial
+        self.inner.counters().gas_initial
     }
     /// Counts of bubble events so far: nucleated (sites), sourced, burst, coalesced, split,
     /// escaped.
     fn bubble_counts(&self) -> std::collections::BTreeMap<&'static str, u64> {
-        let c = &self.inner.counters;
+        let c = self.inner.counters();
         [
             ("nucleated", c.nucleated),
             ("sourced", c.sourced),
@@ -441,25 +578,26 @@ impl World {
     /// Bubble sub-steps of the last step.
     #[getter]
     fn bubble_substeps(&self) -> usize {
-        self.inner.counters.bubble_substeps
+        self.inner.counters().bubble_substeps
     }
-    /// Wall-clock seconds per stage so far: liquid, gas_transfer, bubble_pairs,
-    /// bubble_motion, bubble_events.
-    fn timings(&self) -> std::collections::BTreeMap<&'static str, f64> {
-        let t = &self.inner.counters.timings;
-        [
-            ("liquid", t.liquid),
-            ("gas_transfer", t.gas_transfer),
-            ("bubble_pairs", t.bubble_pairs),
-            ("bubble_motion", t.bubble_motion),
-            ("bubble_events", t.bubble_events),
-            (
-                "bubble_grid_builds",
-                self.inner.counters.bubble_grid_builds as f64,
-            ),
-        ]
-        .into_iter()
-        .collect()
+    /// Wall-clock seconds so far per stage of the step (`stage.NAME`, in the order of
+    /// docs/design/step.md) and per profile group: liquid, gas_transfer, bubble_pairs,
+    /// bubble_motion, bubble_events; and the number of bubble grid builds.
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        use froth_core::counters::Stage;
+        let c = self.inner.counters();
+        let t = &c.timings;
+        let mut out: Vec<(String, f64)> = ["liquid", "gas_transfer", "bubble_pairs", "bubble_motion", "bubble_events"]
+            .iter()
+            .map(|g| (g.to_string(), t.group(g)))
+            .collect();
+        out.push(("bubble_grid_builds".into(), c.bubble_grid_builds as f64));
+        out.extend(Stage::ALL.iter().map(|s| (format!("stage.{}", s.name()), t.of(*s))));
+        let d = pyo3::types::PyDict::new(py);
+        for (k, v) in out {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
     }
     /// wet, dry, head_top, head_bottom, mean_diameter, max_diameter (NaN when undefined).
     fn foam_summary(&self) -> std::collections::BTreeMap<&'static str, f64> {
@@ -480,122 +618,84 @@ impl World {
     fn solid_distance(&self, points: Vec<[f64; 3]>) -> Vec<f64> {
         points
             .iter()
-            .map(|p| self.inner.solids.distance(glam::DVec3::from_array(*p)))
+            .map(|p| self.inner.solids().distance(glam::DVec3::from_array(*p)))
             .collect()
     }
 
-    /// Writes liquid frame `index` into `directory` in the given formats ("ply", "vtk"), each
-    /// file atomically; returns the paths written.
-    fn write_frame(
-        &mut self,
-        py: Python<'_>,
-        directory: &str,
-        index: usize,
-        formats: Vec<String>,
-    ) -> PyResult<Vec<String>> {
-        let rho = self.inner.densities();
-        let p = self.inner.pressures();
-        let w = &self.inner;
+    /// Writes frame `index` into `directory` in the given formats ("ply", "vtk"), each file
+    /// atomically; returns the paths written.
+    fn write_frame(&mut self, py: Python<'_>, directory: &str, index: usize, formats: Vec<String>) -> PyResult<Vec<String>> {
+        let fmts = formats
+            .iter()
+            .map(|f| {
+                froth_io::frames::Format::parse(f).ok_or_else(|| {
+                    PyValueError::new_err(format!("unknown frame format '{f}'; allowed: ply, vtk"))
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let w = &mut self.inner;
         let dir = PathBuf::from(directory);
-        py.detach(|| -> Result<Vec<String>, String> {
-            let x = v3(&w.liquid.x);
-            let v = v3(&w.liquid.v);
-            let cols = [
-                Column::U64("id", &w.liquid.id),
-                Column::Vec3("velocity", &v),
-                Column::F64("density", &rho),
-                Column::F64("pressure", &p),
-                Column::F64("gas", &w.liquid.gas),
-            ];
-            let mut written = Vec::new();
-            let b = &w.bubbles;
-            let bx = v3(&b.x);
-            let bv = v3(&b.v);
-            let br: Vec<f64> = b
-                .gas
-                .iter()
-                .map(|&g| froth_core::bubbles::radius_of(g))
-                .collect();
-            let bd: Vec<u64> = b.dry.iter().map(|&d| d as u64).collect();
-            let bcols = [
-                Column::U64("id", &b.id),
-                Column::F64("radius", &br),
-                Column::Vec3("velocity", &bv),
-                Column::U64("dry", &bd),
-                Column::F64("age", &b.age),
-                Column::F64("gas", &b.gas),
-            ];
-            let with_bubbles = w.params.bubbles.is_some();
-            for f in &formats {
-                if with_bubbles {
-                    let (name, bytes) = match f.as_str() {
-                        "ply" => (
-                            format!("bubbles_{index:05}.ply"),
-                            froth_io::ply_bytes(&bx, &bcols),
-                        ),
-                        "vtk" => (
-                            format!("bubbles_{index:05}.vtu"),
-                            froth_io::vtu_bytes(&bx, &bcols)?,
-                        ),
-                        other => {
-                            return Err(format!(
-                                "unknown frame format '{other}'; allowed: ply, vtk"
-                            ))
-                        }
-                    };
-                    let path = dir.join(name);
-                    froth_io::write_atomic(&path, &bytes)
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-                    written.push(path.display().to_string());
-                }
-                let (name, bytes) = match f.as_str() {
-                    "ply" => (
-                        format!("liquid_{index:05}.ply"),
-                        froth_io::ply_bytes(&x, &cols),
-                    ),
-                    "vtk" => (
-                        format!("liquid_{index:05}.vtu"),
-                        froth_io::vtu_bytes(&x, &cols)?,
-                    ),
-                    other => {
-                        return Err(format!("unknown frame format '{other}'; allowed: ply, vtk"))
-                    }
-                };
-                let path = dir.join(name);
-                froth_io::write_atomic(&path, &bytes)
-                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-                written.push(path.display().to_string());
-            }
-            Ok(written)
-        })
-        .map_err(PyOSError::new_err)
+        py.detach(|| froth_io::frames::write_frame(w, &dir, index, &fmts))
+            .map(|v| v.into_iter().map(|p| p.display().to_string()).collect())
+            .map_err(|e| PyOSError::new_err(e.to_string()))
     }
+}
+
+/// The newest checkpoint of a run directory that reads back whole, as a dict (path, frame,
+/// frame_times, time, steps, n_liquid, n_bubbles, engine), or None; and the problems of newer
+/// ones that are damaged.
+#[pyfunction]
+fn latest_checkpoint(py: Python<'_>, run_dir: &str) -> PyResult<(Option<Py<PyAny>>, Vec<String>)> {
+    let (found, damaged) = py.detach(|| checkpoint::latest(&PathBuf::from(run_dir)));
+    let damaged: Vec<String> = damaged.into_iter().map(|e| e.to_string()).collect();
+    let Some((path, h, _)) = found else {
+        return Ok((None, damaged));
+    };
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("path", path.display().to_string())?;
+    d.set_item("frame", h.frame)?;
+    d.set_item("frame_times", h.frame_times)?;
+    d.set_item("time", h.time)?;
+    d.set_item("steps", h.steps)?;
+    d.set_item("n_liquid", h.n_liquid)?;
+    d.set_item("n_bubbles", h.n_bubbles)?;
+    d.set_item("engine", h.engine)?;
+    d.set_item("scene", h.scene)?;
+    Ok((Some(d.into_any().unbind()), damaged))
+}
+
+/// The engine's identity as checkpoints record it.
+#[pyfunction]
+fn engine_id() -> String {
+    checkpoint::engine_id()
 }
 
 /// Writes a ParaView .pvd collection of (time, file) entries atomically.
 #[pyfunction]
 fn write_pvd(path: &str, entries: Vec<(f64, String)>) -> PyResult<()> {
     froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries))
-        .map_err(|e| PyOSError::new_err(format!("cannot write {path}: {e}")))
+        .map_err(|e| PyOSError::new_err(e.to_string()))
 }
 
 /// Writes bytes to a file atomically (temporary file, then rename).
 #[pyfunction]
 fn write_atomic(path: &str, data: &[u8]) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), data)
-        .map_err(|e| PyOSError::new_err(format!("cannot write {path}: {e}")))
+    froth_io::write_atomic(&PathBuf::from(path), data).map_err(|e| PyOSError::new_err(e.to_string()))
 }
 
 #[pymodule]
 fn _froth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
+    m.add("CheckpointError", m.py().get_type::<CheckpointError>())?;
     m.add_class::<Scene>()?;
     m.add_class::<SolidSet>()?;
     m.add_class::<World>()?;
     m.add_function(wrap_pyfunction!(load_scene, m)?)?;
     m.add_function(wrap_pyfunction!(write_pvd, m)?)?;
     m.add_function(wrap_pyfunction!(write_atomic, m)?)?;
+    m.add_function(wrap_pyfunction!(latest_checkpoint, m)?)?;
+    m.add_function(wrap_pyfunction!(engine_id, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

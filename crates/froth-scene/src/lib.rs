@@ -475,6 +475,8 @@ pub fn build(
         threads,
         seed: seed.unwrap_or(s.simulation.seed),
         bubbles: s.bubbles.as_ref().filter(|b| b.enabled).map(bubble_params),
+        end_time: s.simulation.end_time.si(),
+        memory_limit: 0,
     })
 }
 

@@ -19,7 +19,7 @@
 //! event per step, whatever the thread count.
 
 use super::contacts::Pairs;
-use super::{radius_of, BubbleParticles};
+use super::{radius_of, Bubble, BubbleParticles};
 use crate::params::BubbleParams;
 use crate::random::{self, stream};
 use glam::DVec3;
@@ -159,7 +159,15 @@ pub fn apply(b: &mut BubbleParticles, events: &[Event], next_id: &mut u64) -> Ap
                 b.gas[i] = half;
                 b.x[i] = x - direction * r;
                 b.wall_bond[i] = false;
-                b.push(*next_id, x + direction * r, v, half, age, dry, false);
+                b.push(Bubble {
+                    id: *next_id,
+                    x: x + direction * r,
+                    v,
+                    gas: half,
+                    age,
+                    dry,
+                    wall_bond: false,
+                });
                 *next_id += 1;
                 keep.push(true);
                 a.split += 1;
@@ -191,25 +199,25 @@ mod tests {
     #[test]
     fn merging_and_splitting_conserve_gas_and_momentum() {
         let mut b = BubbleParticles::default();
-        b.push(3, DVec3::ZERO, DVec3::X, volume_of(1e-3), 0.0, false, false);
-        b.push(
-            8,
-            DVec3::new(1.5e-3, 0.0, 0.0),
-            DVec3::ZERO,
-            volume_of(0.5e-3),
-            0.0,
-            false,
-            false,
-        );
-        b.push(
-            9,
-            DVec3::new(9e-3, 0.0, 0.0),
-            DVec3::ZERO,
-            volume_of(0.7e-3),
-            0.0,
-            true,
-            false,
-        );
+        b.push(Bubble {
+            id: 3,
+            v: DVec3::X,
+            gas: volume_of(1e-3),
+            ..Default::default()
+        });
+        b.push(Bubble {
+            id: 8,
+            x: DVec3::new(1.5e-3, 0.0, 0.0),
+            gas: volume_of(0.5e-3),
+            ..Default::default()
+        });
+        b.push(Bubble {
+            id: 9,
+            x: DVec3::new(9e-3, 0.0, 0.0),
+            gas: volume_of(0.7e-3),
+            dry: true,
+            ..Default::default()
+        });
         let before: f64 = b.gas.iter().sum();
         let mom: DVec3 = (0..3).map(|i| b.v[i] * b.gas[i]).sum();
         let mut next = 10;

@@ -20,20 +20,25 @@ pub mod motion;
 use std::f64::consts::PI;
 
 crate::particle_store! {
-    /// Bubbles: the state that survives from one step to the next.
-    pub struct BubbleParticles {
+    /// Bubbles: the state that survives from one step to the next. The table is also the
+    /// layout of the bubble frames (`bubbles_NNNNN.ply/.vtu`), in this order.
+    pub struct BubbleParticles, row Bubble {
         /// Stable id, unique over the run (a coalesced bubble keeps the larger one's id).
-        pub id: u64,
-        pub x: glam::DVec3,
-        pub v: glam::DVec3,
-        /// Gas volume [m^3 at 1 atm].
-        pub gas: f64,
-        /// Time since the bubble was released [s].
-        pub age: f64,
-        /// In dry foam above the liquid (true) or wet, in the liquid (false).
-        pub dry: bool,
+        id: u64 = "1", export "id";
+        /// Centre.
+        x: glam::DVec3 = "m", export "position";
+        /// Radius of the sphere of its gas volume.
+        [derived] radius: f64 = "m", export "radius";
+        /// Velocity.
+        v: glam::DVec3 = "m/s", export "velocity";
+        /// In dry foam above the liquid (1) or wet, in the liquid (0).
+        dry: bool = "1", export "dry";
+        /// Time since the bubble was released.
+        age: f64 = "s", export "age";
+        /// Gas volume at 1 atm.
+        gas: f64 = "m^3", export "gas";
         /// Bonded to a solid wall (dry foam sticking to the glass).
-        pub wall_bond: bool,
+        wall_bond: bool = "1";
     }
 }
 

@@ -420,7 +420,10 @@ mod tests {
 
     fn one_bubble(r: f64) -> BubbleParticles {
         let mut b = BubbleParticles::default();
-        b.push(0, DVec3::ZERO, DVec3::ZERO, volume_of(r), 0.0, false, false);
+        b.push(super::super::Bubble {
+            gas: volume_of(r),
+            ..Default::default()
+        });
         b
     }
 
@@ -496,24 +499,20 @@ mod tests {
             let model = Model::new(&p, DVec3::ZERO, 1000.0);
             let r = 1e-3;
             let mut b = BubbleParticles::default();
-            b.push(
-                0,
-                DVec3::new(-1.05 * r, 0.0, 0.0),
-                DVec3::new(0.01, 0.0, 0.0),
-                volume_of(r),
-                0.0,
-                false,
-                false,
-            );
-            b.push(
-                1,
-                DVec3::new(1.05 * r, 0.0, 0.0),
-                DVec3::new(-0.01, 0.0, 0.0),
-                volume_of(r),
-                0.0,
-                false,
-                false,
-            );
+            b.push(super::super::Bubble {
+                id: 0,
+                x: DVec3::new(-1.05 * r, 0.0, 0.0),
+                v: DVec3::new(0.01, 0.0, 0.0),
+                gas: volume_of(r),
+                ..Default::default()
+            });
+            b.push(super::super::Bubble {
+                id: 1,
+                x: DVec3::new(1.05 * r, 0.0, 0.0),
+                v: DVec3::new(-0.01, 0.0, 0.0),
+                gas: volume_of(r),
+                ..Default::default()
+            });
             let env = Surroundings::uniform(2, 1.0);
             let mut pairs = Pairs {
                 start: vec![0, 1, 2],

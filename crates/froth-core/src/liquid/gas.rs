@@ -53,3 +53,28 @@ pub fn diffuse(
     }
     n
 }
+
+/// Free-surface degassing: a particle loses its excess gas at `rate` times its surface weight,
+/// clamp((0.99 - rho~) / 0.04, 0, 1): 0 inside the liquid and at walls, where the normalised
+/// density (walls included) is 1 to within the solver tolerance; 1 in spray and on a moving
+/// surface; about 1/3 for the top layer of a surface at rest, which the pressure solve packs to
+/// rho~ = 0.95-1. (The neighbour count was tried as the indicator and marks liquid in tank
+/// corners as surface: a wall's boundary volume is a kernel-weighted share, not a count.)
+/// Returns the concentration summed over the particles that lost it (times V0: the gas given
+/// to the air).
+pub fn degas(g: &mut [f64], density: &[f64], rate: f64, saturation: f64, dt: f64) -> f64 {
+    let lost: Vec<f64> = g
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, g)| {
+            let w = ((0.99 - density[i]) / 0.04).clamp(0.0, 1.0);
+            if w <= 0.0 || *g <= saturation {
+                return 0.0;
+            }
+            let d = (*g - saturation) * crate::random::chance(rate * w, dt);
+            *g -= d;
+            d
+        })
+        .collect();
+    crate::reduce::sum(lost.len(), |i| lost[i])
+}

@@ -10,34 +10,50 @@
 //! tried and pumps energy into a liquid at rest; the wall potential is calibrated instead so that
 //! this energy-consistent form is at rest one radius from a wall (see `solids::volume`).
 
-pub mod dfsph;
 pub mod forces;
 pub mod gas;
-pub mod wcsph;
+pub mod pressure;
 
 use crate::kernel::Kernel;
+use crate::params::LiquidParams;
+use crate::resolution::Resolution;
 use crate::solids::{Contact, Solids};
-use froth_nsearch::NeighborList;
+use froth_nsearch::{Grid, NeighborList};
 use glam::DVec3;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 crate::particle_store! {
-    /// Liquid particles: the state that survives from one step to the next.
-    pub struct LiquidParticles {
+    /// Liquid particles: the state that survives from one step to the next. The table is also
+    /// the layout of the liquid frames (`liquid_NNNNN.ply/.vtu`), in this order.
+    pub struct LiquidParticles, row LiquidParticle {
         /// Stable id, unique over the run.
-        pub id: u64,
-        pub x: glam::DVec3,
-        pub v: glam::DVec3,
-        /// Accumulated constant-density pressure p^ (DFSPH warm start; WCSPH: last EOS value).
-        pub p_density: f64,
-        /// Accumulated divergence-free pressure p^ (DFSPH warm start).
-        pub p_divergence: f64,
-        /// 1 + index of the emitter still guiding this particle, 0 when free.
-        pub guide: u8,
+        id: u64 = "1", export "id";
+        /// Position.
+        x: DVec3 = "m", export "position";
+        /// Velocity.
+        v: DVec3 = "m/s", export "velocity";
+        /// Density at the particle's position (liquid and solids).
+        [derived] density: f64 = "kg/m^3", export "density";
+        /// Pressure of the last solve.
+        [derived] pressure: f64 = "Pa", export "pressure";
         /// Dissolved gas: volume of gas (at 1 atm) per unit volume of liquid, so Table 1's
         /// "initial gas fraction 0.15" is 0.15 here. The gas a particle holds is gas * V0.
-        pub gas: f64,
+        gas: f64 = "1", export "gas";
+        /// Accumulated constant-density pressure p^ (DFSPH warm start; WCSPH: last EOS value).
+        p_density: f64 = "m^2/s^2";
+        /// Accumulated divergence-free pressure p^ (DFSPH warm start).
+        p_divergence: f64 = "m^2/s^2";
+        /// 1 + index of the emitter still guiding this particle, 0 when free.
+        guide: u8 = "1";
     }
+}
+
+/// The liquid's persistent state: its particles and the next id to give.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct LiquidState {
+    pub particles: LiquidParticles,
+    pub next_id: u64,
 }
 
 /// Per-step values, recomputed every step (not permuted with the store, only resized).
@@ -68,6 +84,264 @@ impl Scratch {
     }
 }
 
+/// The liquid's neighbourhood at the positions of the step's start: what every kernel reads.
+#[derive(Clone, Debug)]
+pub struct Topology {
+    /// The cell grid over the domain, cells one kernel support wide.
+    pub grid: Grid,
+    pub fluid_nb: NeighborList,
+    /// V0 grad W_ij of every pair of `fluid_nb`.
+    pub pair_grad: Vec<[f32; 3]>,
+    /// What the solids contribute at each particle this step.
+    pub contact: Vec<Contact>,
+}
+
+impl Topology {
+    /// The read-only view the per-particle kernels take.
+    pub fn ctx<'a>(&'a self, x: &'a [DVec3], solids: &'a Solids, res: &'a Resolution) -> Ctx<'a> {
+        Ctx {
+            kernel: &res.kernel,
+            x,
+            fluid_nb: &self.fluid_nb,
+            grad: &self.pair_grad,
+            solids,
+            contact: &self.contact,
+            volume: res.volume,
+            full_neighbors: res.full_neighbors,
+        }
+    }
+}
+
+/// The SPH liquid: its persistent state, and the workspace its stages rebuild every step
+/// (neighbourhood, scratch, the pressure solver's vectors).
+pub struct Liquid {
+    pub state: LiquidState,
+    pub topology: Topology,
+    pub scratch: Scratch,
+    solver: pressure::dfsph::Work,
+    /// Whether `scratch`'s densities and factors belong to the current positions.
+    fresh: bool,
+}
+
+impl Liquid {
+    /// An empty liquid whose neighbour grid covers `grid`'s box.
+    pub fn new(grid: Grid) -> Self {
+        Liquid {
+            state: LiquidState::default(),
+            topology: Topology {
+                grid,
+                fluid_nb: NeighborList::default(),
+                pair_grad: Vec::new(),
+                contact: Vec::new(),
+            },
+            scratch: Scratch::default(),
+            solver: Default::default(),
+            fresh: false,
+        }
+    }
+
+    pub fn particles(&self) -> &LiquidParticles {
+        &self.state.particles
+    }
+
+    /// Adds a particle with the next id; `p.id` is ignored.
+    pub fn spawn(&mut self, p: LiquidParticle) {
+        let id = self.state.next_id;
+        self.state.particles.push(LiquidParticle { id, ..p });
+        self.state.next_id += 1;
+        self.fresh = false;
+    }
+
+    /// Replaces the persistent state (a restored checkpoint); the workspace follows.
+    pub fn restore(&mut self, state: LiquidState) {
+        self.state = state;
+        self.fresh = false;
+    }
+
+    /// Stage 1: re-sort in Z-order (when `sort`), rebuild the cell grid, the neighbour lists,
+    /// the pair gradients and the solid contacts.
+    pub fn update_neighbours(&mut self, res: &Resolution, solids: &Solids, sort: bool) {
+        let t = &mut self.topology;
+        let p = &mut self.state.particles;
+        t.grid.build(&p.x);
+        if sort {
+            let perm = t.grid.sorted_permutation().to_vec();
+            p.permute(&perm);
+            t.grid.assume_sorted();
+        }
+        let h = res.support();
+        t.fluid_nb.build(&p.x, &t.grid, &p.x, h, true);
+        pair_gradients(&res.kernel, &p.x, &t.fluid_nb, res.volume, &mut t.pair_grad);
+        self.scratch.resize(p.len());
+        t.contact.resize(p.len(), Default::default());
+        compute_contacts(&p.x, solids, &mut t.contact);
+    }
+
+    /// The solids' contributions again (after the bodies took their velocities for the step).
+    pub fn update_contacts(&mut self, solids: &Solids) {
+        compute_contacts(&self.state.particles.x, solids, &mut self.topology.contact);
+    }
+
+    /// Stage 2: density rho~ and the DFSPH factor alpha.
+    pub fn compute_density(&mut self, res: &Resolution, solids: &Solids) {
+        let ctx = self.topology.ctx(&self.state.particles.x, solids, res);
+        let s = &mut self.scratch;
+        density_and_factor(&ctx, &mut s.density, &mut s.alpha, &mut s.n_neighbors);
+        self.fresh = true;
+    }
+
+    /// Neighbours and densities for the current positions, if a step or a spawn moved them.
+    pub fn refresh(&mut self, res: &Resolution, solids: &Solids) {
+        if !self.fresh {
+            self.update_neighbours(res, solids, false);
+            self.compute_density(res, solids);
+        }
+    }
+
+    /// Marks the densities stale (the positions moved).
+    pub fn moved(&mut self) {
+        self.fresh = false;
+    }
+
+    /// Stages 5 and 7: one phase of the pressure solve.
+    pub fn pressure_solve(
+        &mut self,
+        lp: &LiquidParams,
+        phase: pressure::Phase,
+        res: &Resolution,
+        solids: &Solids,
+        dt: f64,
+    ) -> Option<pressure::Report> {
+        let p = &mut self.state.particles;
+        let ctx = self.topology.ctx(&p.x, solids, res);
+        pressure::solve(
+            &lp.pressure,
+            phase,
+            &ctx,
+            &mut self.scratch,
+            &mut p.v,
+            pressure::Pressures {
+                density: &mut p.p_density,
+                divergence: &mut p.p_divergence,
+            },
+            &mut self.solver,
+            lp.rest_density,
+            dt,
+        )
+    }
+
+    /// Stage 6: non-pressure accelerations (gravity, viscosity, wall friction, surface
+    /// tension) and the predicted velocities v* = v + dt a.
+    pub fn predict(&mut self, lp: &LiquidParams, gravity: DVec3, res: &Resolution, solids: &Solids, dt: f64) {
+        let p = &self.state.particles;
+        let ctx = self.topology.ctx(&p.x, solids, res);
+        forces::non_pressure(
+            &ctx,
+            &p.v,
+            &mut self.scratch,
+            gravity,
+            &lp.viscosity,
+            lp.wall_viscosity,
+            &lp.surface_tension,
+            lp.rest_density,
+        );
+        let (v, a, vs) = (&p.v, &self.scratch.accel, &mut self.scratch.v_star);
+        vs.par_iter_mut()
+            .zip(v.par_iter())
+            .zip(a.par_iter())
+            .for_each(|((s, &vi), &ai)| *s = vi + dt * ai);
+    }
+
+    /// Stage 8: dissolved gas diffuses (eq. (8)).
+    pub fn diffuse_gas(&mut self, lp: &LiquidParams, res: &Resolution, solids: &Solids, dt: f64) {
+        if lp.gas_diffusivity > 0.0 {
+            let p = &mut self.state.particles;
+            let ctx = self.topology.ctx(&p.x, solids, res);
+            gas::diffuse(
+                &ctx,
+                &mut p.gas,
+                &mut self.scratch.residual,
+                lp.gas_diffusivity,
+                dt,
+                res.spacing,
+            );
+        }
+    }
+
+    /// Stage 8: the free surface gives its excess gas to the air; returns the gas lost
+    /// [m^3 at 1 atm].
+    pub fn degas(&mut self, lp: &LiquidParams, res: &Resolution, dt: f64) -> f64 {
+        if lp.degassing_rate <= 0.0 {
+            return 0.0;
+        }
+        gas::degas(
+            &mut self.state.particles.gas,
+            &self.scratch.density,
+            lp.degassing_rate,
+            lp.gas_saturation,
+            dt,
+        ) * res.volume
+    }
+
+    /// Stage 10: x += dt v, then anything that ended inside a solid goes back to its surface
+    /// (the pressure solve normally sees to it).
+    pub fn advect(&mut self, solids: &Solids, dt: f64) {
+        let p = &mut self.state.particles;
+        p.x.par_iter_mut()
+            .zip(p.v.par_iter())
+            .for_each(|(xi, &vi)| *xi += dt * vi);
+        p.x.par_iter_mut().zip(p.v.par_iter_mut()).for_each(|(xi, vi)| {
+            solids.push_out(xi, vi);
+        });
+        self.fresh = false;
+    }
+
+    /// Stage 10: removes the particles outside [lo, hi]; returns how many and the gas they
+    /// carried [m^3 at 1 atm].
+    pub fn remove_outside(&mut self, lo: DVec3, hi: DVec3, volume: f64) -> (u64, f64) {
+        let p = &mut self.state.particles;
+        let keep: Vec<bool> = p.x.iter().map(|&x| inside(x, lo, hi)).collect();
+        let removed = keep.iter().filter(|k| !**k).count();
+        if removed == 0 {
+            return (0, 0.0);
+        }
+        let lost: f64 = keep
+            .iter()
+            .zip(&p.gas)
+            .filter(|(k, _)| !**k)
+            .map(|(_, g)| *g)
+            .sum();
+        p.retain(&keep);
+        (removed as u64, lost * volume)
+    }
+
+    /// Physical density [kg/m^3] of each particle at its current position.
+    pub fn densities(&mut self, lp: &LiquidParams, res: &Resolution, solids: &Solids) -> Vec<f64> {
+        self.refresh(res, solids);
+        let rho0 = lp.rest_density;
+        self.scratch.density.iter().map(|&r| r * rho0).collect()
+    }
+
+    /// Physical pressure [Pa] of each particle (the last solve's accumulated pressure).
+    pub fn pressures(&mut self, lp: &LiquidParams, res: &Resolution, solids: &Solids) -> Vec<f64> {
+        self.refresh(res, solids);
+        let rho0 = lp.rest_density;
+        let p = &self.state.particles;
+        (0..p.len())
+            .map(|i| {
+                let p_hat = p.p_density[i] + p.p_divergence[i];
+                physical_pressure(p_hat, self.scratch.density[i], rho0)
+            })
+            .collect()
+    }
+}
+
+/// Whether `x` lies in the box [lo, hi] (closed).
+#[inline]
+pub fn inside(x: DVec3, lo: DVec3, hi: DVec3) -> bool {
+    x.x >= lo.x && x.y >= lo.y && x.z >= lo.z && x.x <= hi.x && x.y <= hi.y && x.z <= hi.z
+}
+
 /// Read-only view of everything a per-particle kernel needs.
 pub struct Ctx<'a> {
     pub kernel: &'a Kernel,
@@ -82,39 +356,6 @@ pub struct Ctx<'a> {
     pub volume: f64,
     /// Neighbours of a particle inside a full lattice (to count solids as neighbours).
     pub full_neighbors: f64,
-}
-
-/// Rest volume of a particle on a cubic lattice of `spacing`: V0 = 1 / sum_lattice W, so that a
-/// filled lattice is exactly at rest density (no start-up shock in the hydrostatic test).
-pub fn lattice_volume(kernel: &Kernel, spacing: f64) -> f64 {
-    let n = (kernel.support() / spacing).ceil() as i64 + 1;
-    let mut sum = 0.0;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let r = spacing * ((i * i + j * j + k * k) as f64).sqrt();
-                sum += kernel.w(r);
-            }
-        }
-    }
-    1.0 / sum
-}
-
-/// Number of lattice neighbours within the kernel support (self excluded).
-pub fn lattice_neighbors(kernel: &Kernel, spacing: f64) -> f64 {
-    let n = (kernel.support() / spacing).ceil() as i64 + 1;
-    let mut c = 0;
-    for i in -n..=n {
-        for j in -n..=n {
-            for k in -n..=n {
-                let r = spacing * ((i * i + j * j + k * k) as f64).sqrt();
-                if r > 0.0 && r < kernel.support() {
-                    c += 1;
-                }
-            }
-        }
-    }
-    c as f64
 }
 
 /// Fills `grad` with V0 grad W_ij for every pair of `nb` (rows in the order of the list).

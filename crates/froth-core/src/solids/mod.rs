@@ -18,6 +18,8 @@ pub mod sdf;
 pub mod surface_mesh;
 pub mod volume;
 
+use crate::error::FrothError;
+use crate::resolution::Resolution;
 use box_volume::OctantTable;
 
 use glam::{DQuat, DVec3};
@@ -87,6 +89,46 @@ impl Shape {
                 (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
                 |(lo, hi), v| (lo.min(*v), hi.max(*v)),
             ),
+        }
+    }
+}
+
+impl Shape {
+    /// Area of the solid's surface [m^2] (a tank's inside and outside, a glass's whole
+    /// profile revolved: Pappus's theorem, edge length times the path of its midpoint).
+    pub fn surface_area(&self) -> f64 {
+        let box_area = |e: DVec3| 2.0 * (e.x * e.y + e.y * e.z + e.z * e.x);
+        match self {
+            Shape::Box { min, max } => box_area(*max - *min),
+            Shape::Container {
+                min,
+                max,
+                open_top,
+                ..
+            } => {
+                let (lo, hi) = self.local_bounds();
+                let inner = *max - *min;
+                let top = if *open_top { inner.x * inner.y } else { 0.0 };
+                box_area(inner) - top + box_area(hi - lo)
+            }
+            Shape::Revolved { profile } => (0..profile.len())
+                .map(|k| {
+                    let (a, b) = (profile[k], profile[(k + 1) % profile.len()]);
+                    let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+                    std::f64::consts::TAU * 0.5 * (a[0] + b[0]) * len
+                })
+                .sum(),
+            Shape::Mesh {
+                vertices,
+                triangles,
+            } => triangles
+                .iter()
+                .filter(|t| t.iter().all(|&k| (k as usize) < vertices.len()))
+                .map(|t| {
+                    let [a, b, c] = t.map(|k| vertices[k as usize]);
+                    0.5 * (b - a).cross(c - a).length()
+                })
+                .sum(),
         }
     }
 }
@@ -273,27 +315,11 @@ pub struct Solids {
 }
 
 impl Solids {
-    /// The solids as a liquid of parameters `lp` sees them, posed at time `t0`.
-    pub fn for_liquid(
-        params: &[SolidParams],
-        lp: &crate::params::LiquidParams,
-        t0: f64,
-    ) -> Result<Self, String> {
-        let kernel = crate::kernel::Kernel::new(lp.kernel, lp.support());
-        let spacing = lp.spacing();
-        let particle_volume = crate::liquid::lattice_volume(&kernel, spacing);
-        let tables = VolumeTables::new(&kernel, spacing, particle_volume);
-        let octant = OctantTable::new(&kernel);
-        Solids::new(params, tables, octant, spacing, t0)
-    }
-
-    pub fn new(
-        params: &[SolidParams],
-        tables: VolumeTables,
-        octant: OctantTable,
-        spacing: f64,
-        t0: f64,
-    ) -> Result<Self, String> {
+    /// The solids as liquid of resolution `res` sees them, posed at time `t0`.
+    pub fn new(params: &[SolidParams], res: &Resolution, t0: f64) -> Result<Self, FrothError> {
+        let tables = VolumeTables::new(&res.kernel, res.spacing, res.volume);
+        let octant = OctantTable::new(&res.kernel);
+        let spacing = res.spacing;
         let h = tables.support();
         let mut bodies = Vec::new();
         for p in params {
@@ -352,8 +378,12 @@ impl Solids {
                     vertices,
                     triangles,
                 } => {
-                    let m = MeshSdf::new(vertices, triangles, 0.5 * spacing, 1.5 * h)
-                        .map_err(|e| format!("solid '{}': {e}", p.name))?;
+                    let m = MeshSdf::new(vertices, triangles, 0.5 * spacing, 1.5 * h).map_err(
+                        |message| FrothError::Geometry {
+                            solid: p.name.clone(),
+                            message,
+                        },
+                    )?;
                     vec![Primitive::Mesh(m)]
                 }
             };
@@ -565,6 +595,27 @@ impl Solids {
             }
             b.next = None;
         }
+    }
+
+    /// Every body's pose (translation, rotation): the solids' persistent state.
+    pub fn poses(&self) -> Vec<(DVec3, DQuat)> {
+        self.bodies.iter().map(|b| b.pose).collect()
+    }
+
+    /// Sets every body's pose (a restored checkpoint).
+    pub fn set_poses(&mut self, poses: &[(DVec3, DQuat)]) -> Result<(), FrothError> {
+        if poses.len() != self.bodies.len() {
+            return Err(FrothError::State(format!(
+                "it has {} solid poses, the scene {} solids",
+                poses.len(),
+                self.bodies.len()
+            )));
+        }
+        for (b, p) in self.bodies.iter_mut().zip(poses) {
+            b.pose = *p;
+            b.next = None;
+        }
+        Ok(())
     }
 
     /// Largest speed of any solid's surface over the current step (for the CFL condition).

@@ -182,6 +182,18 @@ impl MeshSdf {
         if triangles.is_empty() {
             return Err("the mesh has no triangles".into());
         }
+        if let Some(t) = triangles
+            .iter()
+            .find(|t| t.iter().any(|&k| k as usize >= vertices.len()))
+        {
+            return Err(format!(
+                "triangle {t:?} names a vertex past the {} the mesh has",
+                vertices.len()
+            ));
+        }
+        if let Some(v) = vertices.iter().find(|v| !v.is_finite()) {
+            return Err(format!("vertex {v} is not finite"));
+        }
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
         for v in vertices {

@@ -184,12 +184,12 @@ impl VolumeTables {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{Kernel, KernelKind};
+    use crate::kernel::KernelKind;
 
     #[test]
     fn psi_limits_and_slope() {
-        let k = Kernel::new(KernelKind::CubicSpline, 0.04);
-        let t = VolumeTables::new(&k, 0.02, crate::liquid::lattice_volume(&k, 0.02));
+        let res = crate::resolution::Resolution::new(KernelKind::CubicSpline, 0.01, 4.0);
+        let t = VolumeTables::new(&res.kernel, 0.02, res.volume);
         let raw = |phi: f64| t.psi(phi / t.narrow) / t.scale;
         assert!(raw(0.04).abs() < 1e-9);
         assert!(

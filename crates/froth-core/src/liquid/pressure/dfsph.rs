@@ -20,7 +20,7 @@
 //! Warm start: the accumulated p^ of the previous step is the first guess (a physical pressure,
 //! p^ = rho0 p / rho^2, so it carries over when dt changes); initial blocks start hydrostatic.
 
-use super::{density_rate, density_rate_linear, pressure_dv, Ctx};
+use crate::liquid::{density_rate, density_rate_linear, pressure_dv, Ctx};
 use crate::reduce;
 use glam::DVec3;
 use rayon::prelude::*;

@@ -1,0 +1,528 @@
+//! Stage 9 of a step: everything the dissolved gas and the bubbles do (sections 3.1-3.6).
+//!
+//! The stage runs on the liquid positions of the step's start and its new velocities, as
+//! these functions, in this order (`World::step` calls them, each with its own timer):
+//!  - `grid`: the bubbles' own grid follows them (`grid.rs`); bubbles re-sorted in its Z-order;
+//!  - `sample`: one neighbour search from the gas consumers (nucleation sites, then bubbles)
+//!    into the liquid gives the liquid fraction, velocity and excess gas at each; wet/dry
+//!    flags with hysteresis; hindered drag (`hindered.rs`);
+//!  - `transfer`: gas from the liquid to the sites and to growing bubbles in one draw (the
+//!    sinks N_a and E_a of eq. (8), `transfer.rs`): growth at 4 pi r D (G - G_sat);
+//!  - `nucleate`: full sites release a bubble of their critical radius and draw the next one;
+//!    bubble sources release theirs (`emitters::release_bubbles`); all kept for the commit;
+//!  - `pairs`: bubble pairs within the step's skin and dry-foam bonds (`bubbles::contacts`),
+//!    wall bonds;
+//!  - `motion`: sub-stepped DEM motion, eqs. (1)-(10) (`bubbles::motion`);
+//!  - `coupling`: with two-way coupling, the drag's reaction goes to the liquid velocities;
+//!  - `events`: the bonds that held; coalescence, splitting and bursting drawn (`bubbles::foam`);
+//!  - `commit`: the one point where bubbles are merged, split, removed (burst, or left the
+//!    domain) and added (nucleated, sourced).
+//!
+//! The persistent state (`CarbonationState`) is the bubbles, the sites, the bonds, the next
+//! bubble id and the bubble grid's box; everything else here is rebuilt every step.
+
+pub mod coupling;
+pub mod grid;
+pub mod hindered;
+
+use crate::bubbles::contacts::{self, Pairs};
+use crate::bubbles::foam::{self, Event};
+use crate::bubbles::motion::{self, Model, Surroundings};
+use crate::bubbles::{radius_of, volume_of, Bubble, BubbleParticles};
+use crate::counters::Counters;
+use crate::emitters;
+use crate::liquid::{self, Liquid};
+use crate::nucleation::{self, Sites};
+use crate::params::{BubbleParams, WorldParams};
+use crate::reduce;
+use crate::resolution::Resolution;
+use crate::solids::Solids;
+use crate::transfer;
+use crate::FrothError;
+use froth_nsearch::{Grid, NeighborList};
+use glam::DVec3;
+use grid::GridBox;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// What the carbonation carries from one step to the next.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct CarbonationState {
+    pub bubbles: BubbleParticles,
+    pub sites: Sites,
+    /// Dry-foam bonds that held at the end of the last step (sorted id pairs).
+    pub bonds: Vec<(u64, u64)>,
+    pub next_id: u64,
+    /// The box of the bubbles' grid (`grid.rs`: it decides their order).
+    pub grid_box: Option<GridBox>,
+}
+
+/// A bubble to add at the commit point.
+#[derive(Clone, Copy, Debug)]
+struct Spawn {
+    x: DVec3,
+    v: DVec3,
+    gas: f64,
+}
+
+/// The workspace of one step's stages.
+#[derive(Default)]
+struct Work {
+    /// The grid of `CarbonationState::grid_box`.
+    grid: Option<Grid>,
+    pairs: Pairs,
+    /// Liquid neighbours of the gas consumers (sites, then bubbles).
+    consumer_nb: NeighborList,
+    /// How far surfaces can close within the step, and the longest a bond stretches.
+    skin: f64,
+    bond_reach: f64,
+    /// Consumers (sites on their side of the wall, then bubbles): positions and sides.
+    n_sites: usize,
+    at: Vec<DVec3>,
+    side: Vec<DVec3>,
+    /// The liquid at every consumer.
+    samples: Vec<transfer::Sample>,
+    env: Surroundings,
+    radius: Vec<f64>,
+    impulse: Vec<DVec3>,
+    events: Vec<Event>,
+    spawn: Vec<Spawn>,
+}
+
+/// The dissolved gas and the bubbles: persistent state and the step's workspace.
+pub struct Carbonation {
+    pub state: CarbonationState,
+    work: Work,
+}
+
+/// What the stages read of the world besides the liquid.
+pub struct Env<'a> {
+    pub params: &'a WorldParams,
+    pub bubbles: &'a BubbleParams,
+    pub res: &'a Resolution,
+    pub solids: &'a Solids,
+    pub step: u64,
+    pub time: f64,
+    pub dt: f64,
+}
+
+impl Env<'_> {
+    fn model(&self) -> Model<'_> {
+        Model::new(self.bubbles, self.params.gravity, self.params.liquid.rest_density)
+    }
+    fn domain(&self) -> (DVec3, DVec3) {
+        (self.params.domain_min, self.params.domain_max)
+    }
+}
+
+/// The liquid as the gas consumers see it.
+fn consumers<'a>(w: &'a Work, liquid: &'a Liquid, env: &'a Env) -> transfer::Liquid<'a> {
+    transfer::Liquid {
+        kernel: &env.res.kernel,
+        x: &liquid.state.particles.x,
+        volume: env.res.volume,
+        saturation: env.params.liquid.gas_saturation,
+        nb: &w.consumer_nb,
+        at: &w.at,
+        side: &w.side,
+    }
+}
+
+impl Carbonation {
+    /// Places the nucleation sites of `bp` on the solids.
+    pub fn new(params: &WorldParams, bp: &BubbleParams, solids: &Solids, res: &Resolution) -> Self {
+        let shapes: Vec<_> = params
+            .solids
+            .iter()
+            .map(|s| (s.name.clone(), s.shape.clone()))
+            .collect();
+        let sites = nucleation::place(
+            &bp.nucleation,
+            solids,
+            &shapes,
+            params.seed,
+            (params.domain_min, params.domain_max),
+            res.support(),
+        );
+        Carbonation {
+            state: CarbonationState {
+                sites,
+                ..Default::default()
+            },
+            work: Work::default(),
+        }
+    }
+
+    /// No bubbles and no sites.
+    pub fn empty() -> Self {
+        Carbonation {
+            state: CarbonationState::default(),
+            work: Work::default(),
+        }
+    }
+
+    /// Replaces the persistent state (a restored checkpoint); the workspace follows.
+    pub fn restore(&mut self, state: CarbonationState) {
+        self.state = state;
+        self.work = Work::default();
+    }
+
+    /// Adds a bubble with the next id; returns the id.
+    pub fn add(&mut self, b: Bubble) -> u64 {
+        let id = self.state.next_id;
+        self.state.bubbles.push(Bubble { id, ..b });
+        self.state.next_id += 1;
+        id
+    }
+
+    /// Bubble grid: cells of at least the largest contact reach; bubbles re-sorted in its
+    /// Z-order.
+    pub fn grid(&mut self, env: &Env, counters: &mut Counters) -> Result<(), FrothError> {
+        let (st, w) = (&mut self.state, &mut self.work);
+        let b = &st.bubbles;
+        let n = b.len();
+        let r_max = reduce::max(n, 0.0, |i| radius_of(b.gas[i]));
+        let v_max = reduce::max(n, 0.0, |i| b.v[i].length());
+        // The longest a bond stretches before it breaks: strength over the softest cohesion
+        // stiffness (that of the smallest bubble).
+        let r_min = -reduce::max(n, f64::NEG_INFINITY, |i| -radius_of(b.gas[i]));
+        let k_soft = env.model().stiffness(r_min.max(0.0)).1;
+        let bond_reach = if k_soft > 0.0 {
+            env.bubbles.bond_strength / k_soft
+        } else {
+            0.0
+        };
+        let dt = env.dt;
+        w.skin = 2.0 * (v_max + env.params.gravity.length() * dt) * dt + 0.1 * r_max;
+        w.bond_reach = bond_reach.min(2.0 * r_max);
+        let bounds = (n > 0).then(|| {
+            b.x.iter().fold(
+                (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+                |(lo, hi), x| (lo.min(*x), hi.max(*x)),
+            )
+        });
+        let need = 2.0 * r_max + w.skin.max(w.bond_reach);
+        if w.grid.is_none() {
+            if let Some(gb) = &st.grid_box {
+                w.grid = Some(gb.grid().map_err(|e| bubble_grid_error(gb, e))?);
+            }
+        }
+        let current = st.grid_box.as_ref().zip(w.grid.as_ref().map(Grid::n_cells));
+        if grid::must_rebuild(current, bounds, need) {
+            let gb = grid::new_box(bounds, env.domain(), need);
+            counters.bubble_grid_builds += 1;
+            w.grid = Some(gb.grid().map_err(|e| bubble_grid_error(&gb, e))?);
+            st.grid_box = Some(gb);
+        }
+        if n > 0 {
+            let g = w.grid.as_mut().expect("made above");
+            g.build(&st.bubbles.x);
+            let perm = g.sorted_permutation().to_vec();
+            st.bubbles.permute(&perm);
+            g.assume_sorted();
+        }
+        Ok(())
+    }
+
+    /// The liquid at every gas consumer; wet/dry flags; immersion, fluid velocity and hindered
+    /// drag of every bubble.
+    pub fn sample(&mut self, liquid: &Liquid, env: &Env) {
+        let (st, w) = (&mut self.state, &mut self.work);
+        let solids = env.solids;
+        let bp = env.bubbles;
+        let n = st.bubbles.len();
+        let d_gas = env.params.liquid.gas_diffusivity;
+        // The consumers of dissolved gas: nucleation sites (on their side of the wall), then
+        // bubbles; one neighbour search against the liquid serves sampling and the sinks.
+        w.n_sites = if d_gas > 0.0 { st.sites.len() } else { 0 };
+        let sites = &st.sites;
+        let site_world: Vec<(DVec3, DVec3)> = (0..w.n_sites)
+            .map(|k| solids.to_world(sites.body[k] as usize, sites.local_x[k], sites.local_normal[k]))
+            .collect();
+        w.at = site_world
+            .iter()
+            .map(|s| s.0)
+            .chain(st.bubbles.x.iter().copied())
+            .collect();
+        w.side = site_world
+            .iter()
+            .map(|s| s.1)
+            .chain(std::iter::repeat_n(DVec3::ZERO, n))
+            .collect();
+        let lp = &liquid.state.particles;
+        transfer::neighbours(&mut w.consumer_nb, &liquid.topology.grid, &lp.x, &w.at, env.res.support());
+        w.samples = transfer::sample(&consumers(w, liquid, env), &lp.gas, &lp.v);
+        let samples = &w.samples[w.n_sites..];
+        // Liquid fraction of the part of the kernel not inside a solid (psi: the solids'
+        // share), so a bubble at the glass is judged by the liquid beside it, not by the glass.
+        let bx = &st.bubbles.x;
+        let phi: Vec<f64> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let s = samples[i].shepard;
+                if s <= 0.0 {
+                    0.0
+                } else {
+                    s / (1.0 - solids.contact(bx[i]).psi).max(0.25)
+                }
+            })
+            .collect();
+        foam::update_state(&mut st.bubbles.dry, &phi, bp);
+        w.env = Surroundings {
+            immersion: phi.iter().map(|&f| foam::immersion(f)).collect(),
+            fluid_velocity: samples.iter().map(|s| s.velocity).collect(),
+            drag_factor: vec![1.0; n],
+        };
+        if bp.hindered_exponent > 0.0 && n > 0 {
+            let (lo, hi) = env.domain();
+            if let Some(f) = hindered::drag_factors(
+                &st.bubbles.x,
+                &st.bubbles.gas,
+                &env.res.kernel,
+                bp.hindered_exponent,
+                lo,
+                hi,
+            ) {
+                w.env.drag_factor = f;
+            }
+        }
+    }
+
+    /// Gas to sites and growing bubbles: one draw from the liquid for all consumers.
+    pub fn transfer(&mut self, liquid: &mut Liquid, env: &Env) {
+        let d_gas = env.params.liquid.gas_diffusivity;
+        if d_gas <= 0.0 {
+            return;
+        }
+        let (st, w) = (&mut self.state, &mut self.work);
+        let bp = env.bubbles;
+        let dt = env.dt;
+        let n = st.bubbles.len();
+        let (site_samples, samples) = w.samples.split_at(w.n_sites);
+        let mut want: Vec<f64> = Vec::with_capacity(w.n_sites + n);
+        for (k, s) in site_samples.iter().enumerate() {
+            // A site under liquid: the liquid on its side of the wall fills at least a fifth
+            // of its kernel.
+            let wet = s.shepard > 0.2;
+            want.push(if wet {
+                nucleation::collection_rate(st.sites.critical_radius[k], d_gas, s.excess) * dt
+            } else {
+                0.0
+            });
+        }
+        for i in 0..n {
+            let r = radius_of(st.bubbles.gas[i]);
+            // Growth: the diffusive flux to a sphere, 4 pi r D (G - G_sat), on the part of
+            // the bubble in the liquid.
+            let grow = bp.growth && !st.bubbles.dry[i];
+            want.push(if grow {
+                4.0 * std::f64::consts::PI * r * d_gas * samples[i].excess * w.env.immersion[i] * dt
+            } else {
+                0.0
+            });
+        }
+        let (lq, gas) = {
+            let p = &mut liquid.state.particles;
+            (
+                transfer::Liquid {
+                    kernel: &env.res.kernel,
+                    x: &p.x,
+                    volume: env.res.volume,
+                    saturation: env.params.liquid.gas_saturation,
+                    nb: &w.consumer_nb,
+                    at: &w.at,
+                    side: &w.side,
+                },
+                &mut p.gas,
+            )
+        };
+        let got = transfer::take(&lq, gas, &want);
+        for k in 0..w.n_sites {
+            st.sites.collected[k] += got[k];
+        }
+        for i in 0..n {
+            st.bubbles.gas[i] += got[w.n_sites + i];
+        }
+    }
+
+    /// Full sites release their bubble, touching the wall at the body's end-of-step pose, and
+    /// draw their next critical radius; sources release theirs. Added at the commit point.
+    pub fn nucleate(&mut self, env: &Env, counters: &mut Counters) {
+        let (st, w) = (&mut self.state, &mut self.work);
+        let bp = env.bubbles;
+        let seed = env.params.seed;
+        w.spawn.clear();
+        let sites = &mut st.sites;
+        for k in 0..w.n_sites {
+            let r = sites.critical_radius[k];
+            let v = volume_of(r);
+            if sites.collected[k] >= v {
+                sites.collected[k] -= v;
+                let (x, nrm) = env.solids.to_world_at_step_end(
+                    sites.body[k] as usize,
+                    sites.local_x[k],
+                    sites.local_normal[k],
+                );
+                w.spawn.push(Spawn {
+                    x: x + nrm * (1.001 * r),
+                    v: w.samples[k].velocity,
+                    gas: v,
+                });
+                sites.released[k] += 1;
+                sites.critical_radius[k] =
+                    nucleation::critical_radius(&bp.nucleation, seed, k as u64, sites.released[k]);
+                counters.nucleated += 1;
+            }
+        }
+        emitters::release_bubbles(&bp.sources, seed, env.step, env.time, env.dt, |x, gas| {
+            w.spawn.push(Spawn {
+                x,
+                v: DVec3::ZERO,
+                gas,
+            });
+            counters.gas_emitted += gas;
+            counters.sourced += 1;
+        });
+    }
+
+    /// Pairs and bonds within reach this step; dry bubbles touching a wall bond to it.
+    pub fn pairs(&mut self, env: &Env) {
+        let (st, w) = (&mut self.state, &mut self.work);
+        let b = &st.bubbles;
+        w.radius = b.gas.par_iter().map(|&g| radius_of(g)).collect();
+        if b.is_empty() {
+            return;
+        }
+        let grid = w.grid.as_ref().expect("built by the grid stage");
+        contacts::build(
+            &mut w.pairs,
+            grid,
+            &b.x,
+            &w.radius,
+            &b.dry,
+            &b.id,
+            &st.bonds,
+            w.skin,
+            w.bond_reach,
+        );
+        let b = &mut st.bubbles;
+        let (x, dry, radius) = (&b.x, &b.dry, &w.radius);
+        let cohere = env.bubbles.wall_cohesion;
+        let solids = env.solids;
+        b.wall_bond.par_iter_mut().enumerate().for_each(|(i, wb)| {
+            if !dry[i] || !cohere {
+                *wb = false;
+            } else if !*wb {
+                let mut touching = false;
+                solids.surfaces_near(x[i], radius[i], |_, _, _, _| touching = true);
+                *wb = touching;
+            }
+        });
+    }
+
+    /// Sub-stepped motion of the bubbles (eqs. (1)-(10)).
+    pub fn motion(&mut self, env: &Env, counters: &mut Counters) {
+        let (st, w) = (&mut self.state, &mut self.work);
+        if st.bubbles.is_empty() {
+            w.impulse.clear();
+            return;
+        }
+        let model = env.model();
+        let rep = motion::advance(
+            &mut st.bubbles,
+            &w.radius,
+            &mut w.pairs,
+            Some(env.solids),
+            &w.env,
+            &model,
+            env.dt,
+            None,
+            10_000,
+        );
+        counters.bubble_substeps = rep.substeps;
+        w.impulse = rep.liquid_impulse;
+    }
+
+    /// Two-way coupling: the drag's reaction to the liquid.
+    pub fn coupling(&mut self, liquid: &mut Liquid, env: &Env) {
+        if !env.bubbles.two_way_coupling || self.state.bubbles.is_empty() {
+            return;
+        }
+        let w = &self.work;
+        let m_p = env.res.volume * env.params.liquid.rest_density;
+        let p = &mut liquid.state.particles;
+        let lq = transfer::Liquid {
+            kernel: &env.res.kernel,
+            x: &p.x,
+            volume: env.res.volume,
+            saturation: env.params.liquid.gas_saturation,
+            nb: &w.consumer_nb,
+            at: &w.at,
+            side: &w.side,
+        };
+        coupling::give_back(&lq, &mut p.v, &w.impulse, &w.samples[w.n_sites..], w.n_sites, m_p);
+    }
+
+    /// The bonds that held; this step's coalescence, splitting and bursting.
+    pub fn events(&mut self, env: &Env) {
+        let (st, w) = (&mut self.state, &mut self.work);
+        w.events.clear();
+        if st.bubbles.is_empty() {
+            return;
+        }
+        st.bonds = contacts::surviving_bonds(&w.pairs, &st.bubbles.id, &st.bubbles.dry);
+        w.events = foam::events(
+            &st.bubbles,
+            &w.radius,
+            &w.pairs,
+            env.bubbles,
+            env.params.seed,
+            env.step,
+            env.dt,
+        );
+    }
+
+    /// The commit point: events applied, bubbles that left the domain removed (their gas to
+    /// the air), new bubbles added.
+    pub fn commit(&mut self, env: &Env, counters: &mut Counters) {
+        let (st, w) = (&mut self.state, &mut self.work);
+        if !st.bubbles.is_empty() {
+            let applied = foam::apply(&mut st.bubbles, &w.events, &mut st.next_id);
+            counters.burst += applied.burst;
+            counters.coalesced += applied.merged;
+            counters.split += applied.split;
+            counters.gas_burst += applied.gas_burst;
+            counters.gas_released += applied.gas_burst;
+            let (lo, hi) = env.domain();
+            let b = &mut st.bubbles;
+            let keep: Vec<bool> = b.x.iter().map(|&x| liquid::inside(x, lo, hi)).collect();
+            if keep.iter().any(|k| !k) {
+                for (i, k) in keep.iter().enumerate() {
+                    if !k {
+                        counters.gas_released += b.gas[i];
+                        counters.bubbles_escaped += 1;
+                    }
+                }
+                b.retain(&keep);
+            }
+        }
+        for s in w.spawn.drain(..) {
+            st.bubbles.push(Bubble {
+                id: st.next_id,
+                x: s.x,
+                v: s.v,
+                gas: s.gas,
+                ..Default::default()
+            });
+            st.next_id += 1;
+        }
+    }
+}
+
+fn bubble_grid_error(gb: &GridBox, e: froth_nsearch::GridError) -> FrothError {
+    FrothError::InvalidParameter {
+        parameter: "bubble grid".into(),
+        value: format!("{} .. {} with cells of {} m", gb.lo, gb.hi, gb.cell),
+        allowed: e.0,
+    }
+}

@@ -1,0 +1,173 @@
+//! Pressure: the solvers that keep the liquid incompressible, chosen by `PressureSolver`.
+//!
+//! - `dfsph`: divergence-free SPH (Bender & Koschier 2015, 2017), solved by an active-set
+//!   conjugate gradient (docs/design/pressure-solver.md): a divergence-free solve on the
+//!   step's velocities (stage 5) and a constant-density solve on the predicted ones (stage 7);
+//! - `wcsph`: weakly compressible SPH with the Tait equation of state (stage 7 only).
+//!
+//! `solve` is the one place that dispatches on the solver.
+
+pub mod dfsph;
+pub mod wcsph;
+
+use super::{pressure_dv, Ctx, Scratch};
+use crate::params::PressureSolver;
+use crate::reduce;
+use dfsph::{Mode, SolveSettings};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// Minimum neighbour count for the divergence solve to act on a particle (Bender & Koschier).
+const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
+
+/// Which of a step's two pressure solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Stage 5: make the current velocities divergence free (DFSPH only).
+    Divergence,
+    /// Stage 7: keep the density at rest under the predicted velocities.
+    Density,
+}
+
+/// What a solve did.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Report {
+    pub iterations: usize,
+    /// Mean relative density error (density phase) or density change (divergence phase).
+    pub error: f64,
+    /// The solve stopped at its iteration limit above its tolerance.
+    pub over_tolerance: bool,
+}
+
+/// The pressure fields a solve warm-starts from and accumulates into (p^ form).
+pub struct Pressures<'a> {
+    pub density: &'a mut [f64],
+    pub divergence: &'a mut [f64],
+}
+
+/// Runs one phase of the chosen solver. On entry `v` holds the velocities the phase corrects
+/// (stage 5: the step's velocities; stage 7: anything, `scratch.v_star` holds the predicted
+/// ones); on return the corrected velocities. `None`: the solver has no such phase.
+#[allow(clippy::too_many_arguments)]
+pub fn solve(
+    solver: &PressureSolver,
+    phase: Phase,
+    ctx: &Ctx,
+    scratch: &mut Scratch,
+    v: &mut [DVec3],
+    p: Pressures,
+    work: &mut dfsph::Work,
+    rest_density: f64,
+    dt: f64,
+) -> Option<Report> {
+    match (solver, phase) {
+        (
+            PressureSolver::Dfsph {
+                divergence_solve,
+                max_divergence_error,
+                min_iterations,
+                max_iterations,
+                warm_start,
+                ..
+            },
+            Phase::Divergence,
+        ) => {
+            if !divergence_solve {
+                return None;
+            }
+            if !warm_start {
+                p.divergence.iter_mut().for_each(|p| *p = 0.0);
+            }
+            scratch.v_star.copy_from_slice(v);
+            let settings = SolveSettings {
+                tolerance: *max_divergence_error,
+                min_iterations: *min_iterations,
+                max_iterations: *max_iterations,
+            };
+            let rep = dfsph::solve(
+                ctx,
+                Mode::Divergence {
+                    n_neighbors: &scratch.n_neighbors,
+                    min_neighbors: DIVERGENCE_MIN_NEIGHBORS,
+                },
+                &scratch.alpha,
+                &scratch.v_star,
+                v,
+                p.divergence,
+                &mut scratch.residual,
+                work,
+                dt,
+                &settings,
+            );
+            Some(Report {
+                iterations: rep.iterations,
+                error: rep.error,
+                over_tolerance: rep.error > *max_divergence_error,
+            })
+        }
+        (
+            PressureSolver::Dfsph {
+                max_density_error,
+                min_iterations,
+                max_iterations,
+                warm_start,
+                ..
+            },
+            Phase::Density,
+        ) => {
+            if !warm_start {
+                p.density.iter_mut().for_each(|p| *p = 0.0);
+            }
+            let settings = SolveSettings {
+                tolerance: *max_density_error,
+                min_iterations: *min_iterations,
+                max_iterations: *max_iterations,
+            };
+            let rep = dfsph::solve(
+                ctx,
+                Mode::Density(&scratch.density),
+                &scratch.alpha,
+                &scratch.v_star,
+                v,
+                p.density,
+                &mut scratch.residual,
+                work,
+                dt,
+                &settings,
+            );
+            Some(Report {
+                iterations: rep.iterations,
+                error: rep.error,
+                over_tolerance: rep.error > *max_density_error,
+            })
+        }
+        (PressureSolver::Wcsph { .. }, Phase::Divergence) => None,
+        (
+            PressureSolver::Wcsph {
+                speed_of_sound,
+                exponent,
+            },
+            Phase::Density,
+        ) => {
+            wcsph::equation_of_state(
+                &scratch.density,
+                p.density,
+                rest_density,
+                *speed_of_sound,
+                *exponent,
+            );
+            let p_hat: &[f64] = p.density;
+            let vs = &scratch.v_star;
+            v.par_iter_mut()
+                .enumerate()
+                .for_each(|(i, vi)| *vi = vs[i] + pressure_dv(ctx, p_hat, dt, i));
+            let rho = &scratch.density;
+            let n = rho.len();
+            Some(Report {
+                iterations: 1,
+                error: reduce::sum(n, |i| (rho[i] - 1.0).max(0.0)) / n.max(1) as f64,
+                over_tolerance: false,
+            })
+        }
+    }
+}
