@@ -6,7 +6,7 @@ scene loading, runs with progress and frame output, and benchmarks; the submodul
 directory. Units are SI throughout.
 """
 
-from froth._froth import Scene, SceneError, SimulationError, World, load_scene  # noqa: F401
+from froth._froth import CheckpointError, Scene, SceneError, SimulationError, World, load_scene  # noqa: F401
 
 from froth.scenes_index import scene_path, shipped_scenes  # noqa: F401
 from froth.run import RunResult, run  # noqa: F401
@@ -15,6 +15,7 @@ __all__ = [
     "Scene",
     "SceneError",
     "SimulationError",
+    "CheckpointError",
     "World",
     "load_scene",
     "scene_path",

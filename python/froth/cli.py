@@ -44,7 +44,9 @@ def parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="simulate a scene and write its frames")
-    r.add_argument("scene", help="a shipped scene name (see `froth scenes`) or a scene file")
+    r.add_argument("scene", nargs="?", help="a shipped scene name (see `froth scenes`) or a scene file")
+    r.add_argument("--resume", metavar="RUN_DIR",
+                   help="continue the run in RUN_DIR from its newest checkpoint, with its own scene (no SCENE, --set, --preview, --until or --seed)")
     r.add_argument("--out", help="run directory (default: out/NAME[-preview])")
     r.add_argument("--preview", action="store_true", help="use the scene's preview resolution")
     r.add_argument("--until", type=_positive_float, help="simulate until this time [s]")
@@ -110,6 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     from froth import _froth
     from froth.frames import RunDirError
+    from froth.run import ResumeError
 
     try:
         if args.command == "scenes":
@@ -161,10 +164,22 @@ def main(argv: list[str] | None = None) -> int:
                 print(p)
             return 0
         if args.command == "run":
-            from froth.run import run
+            from froth.run import resume, run
 
-            res = run(args.scene, out=args.out, preview=args.preview, until=args.until, threads=args.threads,
-                      seed=args.seed, sets=args.sets, progress=not args.quiet)
+            if args.resume is not None:
+                clash = [o for o, v in (("SCENE", args.scene), ("--out", args.out), ("--set", args.sets), ("--preview", args.preview),
+                                        ("--until", args.until), ("--seed", args.seed)) if v]
+                if clash:
+                    print(f"froth: run --resume {args.resume}: {', '.join(clash)} cannot be given; a resumed run keeps its own "
+                          f"scene ({args.resume}/scene.toml)", file=sys.stderr)
+                    return EXIT_SCENE
+                res = resume(args.resume, threads=args.threads, progress=not args.quiet)
+            elif args.scene is None:
+                print("froth: run: give a SCENE (a shipped name or a scene file), or --resume RUN_DIR", file=sys.stderr)
+                return EXIT_SCENE
+            else:
+                res = run(args.scene, out=args.out, preview=args.preview, until=args.until, threads=args.threads,
+                          seed=args.seed, sets=args.sets, progress=not args.quiet)
             state = "interrupted" if res.interrupted else "done"
             print(f"froth: {state}: {res.frames_written} frames, {res.steps} steps in {res.wall_s:.1f} s -> {res.out_dir}")
             return 130 if res.interrupted else 0
@@ -174,6 +189,9 @@ def main(argv: list[str] | None = None) -> int:
             return bench_main(args)
     except _froth.SceneError as e:
         print(f"froth: {e}".rstrip(), file=sys.stderr)
+        return EXIT_SCENE
+    except (_froth.CheckpointError, ResumeError) as e:  # a run that cannot be resumed: the message says why
+        print(f"froth: {e}", file=sys.stderr)
         return EXIT_SCENE
     except RunDirError as e:  # a run directory that cannot be read: the message says why
         print(f"froth: {e}", file=sys.stderr)

@@ -15,6 +15,9 @@ from pathlib import Path
 from froth import _froth
 from froth.scenes_index import scene_path
 
+# With output.checkpoint_every = 0: a checkpoint whenever this much wall time has passed.
+CHECKPOINT_WALL_S = 120.0
+
 STATS_COLUMNS = [
     "frame",
     "time",
@@ -136,28 +139,114 @@ def run(
     out_dir.mkdir(parents=True, exist_ok=True)
     # A new run replaces the frames of an earlier run in the same directory (and only froth's
     # own files), so no stale frame from a longer earlier run is left behind.
-    stale = [*out_dir.glob("liquid_*.ply"), *out_dir.glob("liquid_*.vtu"), *out_dir.glob("bubbles_*.ply"), *out_dir.glob("bubbles_*.vtu")]
+    stale = [*out_dir.glob("liquid_*.ply"), *out_dir.glob("liquid_*.vtu"), *out_dir.glob("bubbles_*.ply"), *out_dir.glob("bubbles_*.vtu"),
+             *(out_dir / "checkpoints").glob("frame_*.ckpt")]
     for old in [*stale, out_dir / "liquid.pvd", out_dir / "bubbles.pvd", out_dir / "stats.csv"]:
         if old.is_file():
             old.unlink()
     write_text_atomic(out_dir / "scene.toml", sc.to_toml())
     world = _froth.World(sc, threads, seed)
-    formats = sc.formats
-    fps = sc.fps
-    n_frames = max(1, int(math.floor(sc.end_time * fps + 1e-9)))
-    frame_dt = 1.0 / fps
-    rows: list[dict] = []
-    pvd: dict[str, list[tuple[float, str]]] = {"liquid": [], "bubbles": []}
-    t0 = time.perf_counter()
-    bar = _progress(sc.end_time, progress)
+    _note_threads(world, threads)
+    return _Run(world, sc, out_dir, progress).go()
 
-    def write(frame: int) -> None:
-        written = world.write_frame(str(out_dir), frame, formats)
+
+def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) -> RunResult:
+    """Continues the run in `run_dir` from its newest good checkpoint, with the run's own
+    resolved scene: frames after the checkpoint are written again and stats.csv is cut to
+    match, so the run directory ends as an uninterrupted run would have left it."""
+    out_dir = Path(run_dir)
+    scene_file = out_dir / "scene.toml"
+    if not scene_file.is_file():
+        raise ResumeError(f"{out_dir}: no scene.toml: not a run directory written by `froth run`")
+    sc = _froth.load_scene(str(scene_file))
+    ck, damaged = _froth.latest_checkpoint(str(out_dir))
+    for d in damaged:
+        print(f"froth: warning: skipping a damaged checkpoint: {d}", file=sys.stderr)
+    if ck is None:
+        raise ResumeError(f"{out_dir}: no checkpoint to resume from in {out_dir / 'checkpoints'} (run the scene again)")
+    world = _froth.World.load(ck["path"], threads, sc)
+    _note_threads(world, threads)
+    frame = int(ck["frame"])
+    rows = _read_stats(out_dir / "stats.csv", frame)
+    # Frames after the checkpoint are written again.
+    for p in out_dir.glob("*_[0-9][0-9][0-9][0-9][0-9].*"):
+        kind, _, num = p.stem.partition("_")
+        if kind in ("liquid", "bubbles") and p.suffix in (".ply", ".vtu") and num.isdigit() and int(num) > frame:
+            p.unlink()
+    r = _Run(world, sc, out_dir, progress)
+    r.resume_from(frame, list(ck["frame_times"]), rows)
+    return r.go()
+
+
+class ResumeError(Exception):
+    """A run directory that cannot be resumed (the message says why)."""
+
+
+def _note_threads(world, requested: int) -> None:
+    if requested > world.threads:
+        print(f"froth: --threads {requested}: using {world.threads}, the cores of this machine", file=sys.stderr)
+
+
+def _read_stats(path: Path, frame: int) -> list[dict]:
+    """The rows of stats.csv up to and including `frame` (a resumed run keeps them)."""
+    try:
+        with path.open(newline="") as f:
+            rows = [r for r in csv.DictReader(f)]
+    except OSError as e:
+        raise ResumeError(f"{path}: cannot read it ({e.strerror})") from None
+    kept = [r for r in rows if r.get("frame", "").isdigit() and int(r["frame"]) <= frame]
+    if [int(r["frame"]) for r in kept] != list(range(frame + 1)) or any(None in r or set(r) != set(STATS_COLUMNS) for r in kept):
+        raise ResumeError(f"{path}: its rows do not cover frames 0..{frame} of the checkpoint (the file is damaged)")
+    return kept
+
+
+class _Run:
+    """The frame loop of a run: steps to each frame time, writes the frame, its stats row and,
+    when due, a checkpoint."""
+
+    def __init__(self, world, sc, out_dir: Path, progress: bool) -> None:
+        self.world, self.sc, self.out_dir, self.progress = world, sc, out_dir, progress
+        self.formats = sc.formats
+        self.n_frames = max(1, int(math.floor(sc.end_time * sc.fps + 1e-9)))
+        self.frame_dt = 1.0 / sc.fps
+        self.rows: list[dict] = []
+        self.pvd: dict[str, list[tuple[float, str]]] = {"liquid": [], "bubbles": []}
+        self.frame_times: list[float] = []
+        self.first = 0
+        self.t0 = time.perf_counter()
+        self.every = sc.checkpoint_every
+        self.last_checkpoint = time.perf_counter()
+
+    def resume_from(self, frame: int, frame_times: list[float], rows: list[dict]) -> None:
+        self.first = frame + 1
+        self.frame_times = frame_times
+        self.rows = rows
+        if "vtk" in self.formats:
+            for f, t in enumerate(frame_times):
+                self.pvd["liquid"].append((t, f"liquid_{f:05d}.vtu"))
+                if self.world.has_bubbles:
+                    self.pvd["bubbles"].append((t, f"bubbles_{f:05d}.vtu"))
+        # wall_s goes on from where the run stopped.
+        self.t0 = time.perf_counter() - float(rows[-1]["wall_s"])
+
+    def checkpoint(self, frame: int) -> None:
+        self.world.save_checkpoint(str(self.out_dir), frame, self.frame_times)
+        self.last_checkpoint = time.perf_counter()
+
+    def due(self, frame: int) -> bool:
+        if self.every > 0:
+            return frame % self.every == 0
+        return time.perf_counter() - self.last_checkpoint >= CHECKPOINT_WALL_S
+
+    def write(self, frame: int) -> None:
+        world, out_dir = self.world, self.out_dir
+        written = world.write_frame(str(out_dir), frame, self.formats)
+        self.frame_times.append(world.time)
         for p in written:
             name = os.path.basename(p)
             if name.endswith(".vtu"):
-                pvd["bubbles" if name.startswith("bubbles_") else "liquid"].append((world.time, name))
-        for kind, entries in pvd.items():
+                self.pvd["bubbles" if name.startswith("bubbles_") else "liquid"].append((world.time, name))
+        for kind, entries in self.pvd.items():
             if entries:
                 _froth.write_pvd(str(out_dir / f"{kind}.pvd"), entries)
         foam = world.foam_summary()
@@ -166,14 +255,14 @@ def run(
         def num(v: float) -> str:
             return "nan" if math.isnan(v) else f"{v:.6g}"
 
-        rows.append(
+        self.rows.append(
             {
                 "frame": frame,
                 "time": f"{world.time:.9g}",
                 "steps": world.steps,
                 "dt": f"{world.last_dt:.6g}",
                 "n_liquid": world.n_liquid,
-                "wall_s": f"{time.perf_counter() - t0:.3f}",
+                "wall_s": f"{time.perf_counter() - self.t0:.3f}",
                 "n_emitted": world.emitted,
                 "n_removed": world.removed,
                 "density_error": f"{world.density_error:.3e}",
@@ -200,58 +289,69 @@ def run(
                 "max_bubble_d": num(foam["max_diameter"]),
             }
         )
-        write_text_atomic(out_dir / "stats.csv", stats_csv(rows))
+        write_text_atomic(out_dir / "stats.csv", stats_csv(self.rows))
 
-    interrupted = False
-    frames = 0
-    with _Interrupt() as stop:
-        write(0)
-        frames = 1
-        last_wall = time.perf_counter()
-        particle_steps = 0.0
-        for frame in range(1, n_frames + 1):
-            target = frame * frame_dt
-            while world.time < target - 1e-12:
-                n = world.n_liquid
-                world.step(target - world.time)
-                particle_steps += n
-                if bar is not None:
-                    now = time.perf_counter()
-                    if now - last_wall > 0.5:
-                        rate = particle_steps / max(now - t0, 1e-9)
-                        bar.set_postfix_str(
-                            f"frame {frame}/{n_frames} step {world.steps} dt {world.last_dt:.2e} s "
-                            f"particles {world.n_liquid} bubbles {world.n_bubbles} {rate:.2e} particle-steps/s",
-                            refresh=False,
-                        )
-                        last_wall = now
-                    bar.update(world.time - bar.n)
-            write(frame)
-            frames += 1
-            if stop.requested:
-                interrupted = frame < n_frames
-                break
-    if bar is not None:
-        bar.close()
-    expected = world.gas_initial + world.gas_emitted
-    if expected > 0 and abs(world.gas_total - expected) > 1e-9 * expected:
-        print(
-            f"froth: warning: the gas budget is off by {abs(world.gas_total - expected) / expected:.2e} of the gas "
-            f"(gas_total {world.gas_total:.6e} m^3 against {expected:.6e} m^3 in and at the start)",
-            file=sys.stderr,
+    def go(self) -> RunResult:
+        world, n_frames = self.world, self.n_frames
+        bar = _progress(self.sc.end_time, self.progress)
+        if bar is not None:
+            bar.update(world.time)
+        interrupted = False
+        frames = self.first
+        with _Interrupt() as stop:
+            if self.first == 0:
+                self.write(0)
+                self.checkpoint(0)
+                frames = 1
+            last_wall = time.perf_counter()
+            particle_steps = 0.0
+            t_start = time.perf_counter()
+            for frame in range(max(1, self.first), n_frames + 1):
+                target = frame * self.frame_dt
+                while world.time < target - 1e-12:
+                    n = world.n_liquid
+                    world.step(target - world.time)
+                    particle_steps += n
+                    if bar is not None:
+                        now = time.perf_counter()
+                        if now - last_wall > 0.5:
+                            rate = particle_steps / max(now - t_start, 1e-9)
+                            bar.set_postfix_str(
+                                f"frame {frame}/{n_frames} step {world.steps} dt {world.last_dt:.2e} s "
+                                f"particles {world.n_liquid} bubbles {world.n_bubbles} {rate:.2e} particle-steps/s",
+                                refresh=False,
+                            )
+                            last_wall = now
+                        bar.update(world.time - bar.n)
+                self.write(frame)
+                frames += 1
+                last = frame == n_frames
+                if stop.requested or last or self.due(frame):
+                    self.checkpoint(frame)
+                if stop.requested:
+                    interrupted = not last
+                    break
+        if bar is not None:
+            bar.close()
+        expected = world.gas_initial + world.gas_emitted
+        if expected > 0 and abs(world.gas_total - expected) > 1e-9 * expected:
+            print(
+                f"froth: warning: the gas budget is off by {abs(world.gas_total - expected) / expected:.2e} of the gas "
+                f"(gas_total {world.gas_total:.6e} m^3 against {expected:.6e} m^3 in and at the start)",
+                file=sys.stderr,
+            )
+        if world.steps_over_tolerance:
+            print(
+                f"froth: warning: {world.steps_over_tolerance} of {world.steps} steps ended their density solve above "
+                f"liquid.pressure.max_density_error (raise liquid.pressure.max_iterations or lower time_step.max)",
+                file=sys.stderr,
+            )
+        return RunResult(
+            out_dir=self.out_dir,
+            frames_written=frames,
+            frames_planned=n_frames + 1,
+            interrupted=interrupted,
+            steps=world.steps,
+            wall_s=time.perf_counter() - self.t0,
+            stats=self.rows,
         )
-    if world.steps_over_tolerance:
-        print(
-            f"froth: warning: {world.steps_over_tolerance} of {world.steps} steps ended their density solve above "
-            f"liquid.pressure.max_density_error (raise liquid.pressure.max_iterations or lower time_step.max)",
-            file=sys.stderr,
-        )
-    return RunResult(
-        out_dir=out_dir,
-        frames_written=frames,
-        frames_planned=n_frames + 1,
-        interrupted=interrupted,
-        steps=world.steps,
-        wall_s=time.perf_counter() - t0,
-        stats=rows,
-    )

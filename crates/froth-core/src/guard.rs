@@ -11,6 +11,7 @@
 //! given to bubbles added by hand. A free fall across the domain reaches 1/50 of it.
 
 use crate::counters::Stage;
+pub use crate::error::{Divergence, Kind, Neighbour};
 use crate::params::{PressureSolver, Viscosity, WorldParams};
 use glam::DVec3;
 use rayon::prelude::*;
@@ -65,89 +66,6 @@ pub fn speed_scale(p: &WorldParams) -> (f64, String) {
     best
 }
 
-/// Which kind of particle failed a check.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Kind {
-    Liquid,
-    Bubble,
-}
-
-impl Kind {
-    fn name(self) -> &'static str {
-        match self {
-            Kind::Liquid => "liquid particle",
-            Kind::Bubble => "bubble",
-        }
-    }
-}
-
-/// A neighbour of the failed particle at the moment of failure.
-#[derive(Clone, Debug)]
-pub struct Neighbour {
-    pub id: u64,
-    pub distance: f64,
-    pub velocity: DVec3,
-}
-
-/// Where, when and why a run diverged.
-#[derive(Clone, Debug)]
-pub struct Divergence {
-    pub step: u64,
-    pub time: f64,
-    pub stage: Stage,
-    /// The particle or bubble that failed (`None` for a failure of the liquid as a whole).
-    pub kind: Option<Kind>,
-    pub id: u64,
-    pub position: DVec3,
-    pub velocity: DVec3,
-    /// What is wrong ("its velocity is not finite", "it moves at 3.1e3 m/s ...").
-    pub problem: String,
-    pub neighbours: Vec<Neighbour>,
-    pub cause: String,
-    pub suggestion: String,
-}
-
-impl std::fmt::Display for Divergence {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "the simulation diverged at step {} (t = {:.6} s), in stage {}: ",
-            self.step,
-            self.time,
-            self.stage.name()
-        )?;
-        match self.kind {
-            Some(k) => write!(
-                f,
-                "{} id {} at {} m, velocity {} m/s: {}",
-                k.name(),
-                self.id,
-                vec3(self.position),
-                vec3(self.velocity),
-                self.problem
-            )?,
-            None => write!(f, "{}", self.problem)?,
-        }
-        if !self.neighbours.is_empty() {
-            write!(f, "\n  nearest neighbours:")?;
-            for n in &self.neighbours {
-                write!(
-                    f,
-                    "\n    id {} at {:.3} mm, velocity {} m/s",
-                    n.id,
-                    n.distance * 1e3,
-                    vec3(n.velocity)
-                )?;
-            }
-        }
-        write!(f, "\n  likely cause: {}\n  try: {}", self.cause, self.suggestion)
-    }
-}
-
-fn vec3(v: DVec3) -> String {
-    format!("[{:.4e}, {:.4e}, {:.4e}]", v.x, v.y, v.z)
-}
-
 /// The first (lowest index) particle whose position or velocity is not finite or whose speed
 /// exceeds `limit`, with what is wrong. Deterministic: the lowest failing index is reported
 /// whatever the thread count.
@@ -200,7 +118,7 @@ pub fn nearest(x: &[DVec3], v: &[DVec3], id: &[u64], i: usize) -> Vec<Neighbour>
 
 /// The likely cause of a failure in `stage` of a scene `p` at time step `dt`, and what to
 /// change.
-pub fn diagnose(p: &WorldParams, stage: Stage, kind: Option<Kind>, dt: f64) -> (String, String) {
+pub fn diagnose(p: &WorldParams, stage: Stage, kind: Option<Kind>, dt: f64, speed_scale: f64) -> (String, String) {
     let lp = &p.liquid;
     let h = lp.support();
     let ts = "lower time_step.cfl (now {cfl}) or time_step.max (now {max} s)"
@@ -231,9 +149,15 @@ pub fn diagnose(p: &WorldParams, stage: Stage, kind: Option<Kind>, dt: f64) -> (
             }
         }
         _ => match lp.pressure {
+            PressureSolver::Wcsph { speed_of_sound, .. } if speed_of_sound < 10.0 * speed_scale => (
+                format!(
+                    "liquid.pressure.speed_of_sound = {speed_of_sound} m/s is below 10 times the scene's speed scale ({speed_scale:.3} m/s): the weakly compressible liquid is too soft and collapses"
+                ),
+                format!("set liquid.pressure.speed_of_sound to at least {:.3} m/s", 10.0 * speed_scale),
+            ),
             PressureSolver::Wcsph { speed_of_sound, .. } => (
-                format!("the weakly compressible liquid is too soft or too stiff for the time step (speed_of_sound = {speed_of_sound} m/s)"),
-                format!("set liquid.pressure.speed_of_sound to at least 10 times the fastest flow, and {ts}"),
+                format!("the equation of state (speed_of_sound = {speed_of_sound} m/s) is too stiff for the time step"),
+                ts,
             ),
             PressureSolver::Dfsph { max_iterations, .. } => (
                 "the pressure solve could not hold the liquid at this time step".into(),

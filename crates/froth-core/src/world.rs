@@ -63,6 +63,20 @@ pub struct State<'a> {
     pub carbonation: Cow<'a, CarbonationState>,
 }
 
+impl State<'_> {
+    /// The state with everything it borrows copied (to keep it past the world).
+    pub fn into_owned(self) -> State<'static> {
+        State {
+            time: self.time,
+            counters: Cow::Owned(self.counters.into_owned()),
+            liquid: Cow::Owned(self.liquid.into_owned()),
+            emitters: Cow::Owned(self.emitters.into_owned()),
+            bodies: self.bodies,
+            carbonation: Cow::Owned(self.carbonation.into_owned()),
+        }
+    }
+}
+
 pub struct World {
     params: WorldParams,
     res: Resolution,
@@ -296,13 +310,15 @@ impl World {
     }
 
     /// Advances by one time step of at most `max_dt` (the caller's frame limit; infinity for
-    /// none) and returns it.
+    /// none) and returns it. `max_dt` must be at least `time_step.min`: a shorter step makes
+    /// the pressure solve's dt^2 vanish against its factors and blow up.
     pub fn step(&mut self, max_dt: f64) -> Result<f64, FrothError> {
-        if !(max_dt > 0.0) {
+        let min_dt = self.params.time_step.min_dt;
+        if !(max_dt >= min_dt) {
             return Err(FrothError::invalid_argument(
                 "max_dt",
                 max_dt,
-                "the longest step to take [s] must be a positive number (inf: no limit)",
+                &format!("the longest step to take [s] must be at least time_step.min ({min_dt} s); inf: no limit"),
             ));
         }
         if let Some(why) = &self.failed {
@@ -318,92 +334,113 @@ impl World {
         r
     }
 
-    /// The stages of one step, in order.
+    /// The stages of one step, in order (docs/design/step.md).
     fn step_stages(&mut self, limit: f64) -> Result<f64, FrothError> {
         let sort = self.counters.steps % self.params.sort_interval.max(1) as u64 == 0;
-        // 1-2. neighbourhood, density, factor
+        // 1-2. neighbourhood, density and factor
         self.stage(Stage::Neighbours, |w| w.liquid.update_neighbours(&w.res, &w.solids, sort));
         self.stage(Stage::Density, |w| w.liquid.compute_density(&w.res, &w.solids));
-        // 3. time step
+        // 3-4. time step; the bodies' velocities over it enter the solid contacts
         let dt = self.stage(Stage::TimeStep, |w| w.time_step(limit));
-        // 4. bodies: their velocities over this step enter the solid contacts
-        self.stage(Stage::Bodies, |w| {
-            if w.solids.any_moving {
-                w.solids.set_velocities(w.time, dt);
-                w.liquid.update_contacts(&w.solids);
-            }
-        });
+        self.stage(Stage::Bodies, |w| w.bodies_over(dt));
         // 5. divergence-free solve
-        if let Some(rep) = self.stage(Stage::DivergenceSolve, |w| {
-            w.liquid.pressure_solve(&w.params.liquid, Phase::Divergence, &w.res, &w.solids, dt)
-        }) {
-            self.counters.divergence_iterations = rep.iterations;
-            self.counters.divergence_error = rep.error;
-        }
+        self.stage(Stage::DivergenceSolve, |w| w.pressure_solve(Phase::Divergence, dt));
         self.guard_liquid(Stage::DivergenceSolve, dt)?;
-        // 6. non-pressure accelerations, predicted velocity
-        self.stage(Stage::NonPressure, |w| {
-            let g = w.params.gravity;
-            w.liquid.predict(&w.params.liquid, g, &w.res, &w.solids, dt)
-        });
-        // 7. pressure
-        let rep = self.stage(Stage::PressureSolve, |w| {
-            w.liquid.pressure_solve(&w.params.liquid, Phase::Density, &w.res, &w.solids, dt)
-        });
-        if let Some(rep) = rep {
-            let c = &mut self.counters;
-            c.density_iterations = rep.iterations;
-            c.density_error = rep.error;
-            c.worst_density_error = c.worst_density_error.max(rep.error);
-            if rep.over_tolerance {
-                c.steps_over_tolerance += 1;
-            }
-        }
+        // 6-7. non-pressure accelerations, predicted velocities; pressure
+        self.stage(Stage::NonPressure, |w| w.predict(dt));
+        self.stage(Stage::PressureSolve, |w| w.pressure_solve(Phase::Density, dt));
         self.guard_liquid(Stage::PressureSolve, dt)?;
         self.guard_compression(dt)?;
-        // 8. guided stream particles; dissolved gas diffuses (eq. (8)); degassing
-        self.stage(Stage::Streams, |w| {
-            let p = &mut w.liquid.state.particles;
-            w.emitters.guide(w.time, &p.x, &mut p.v, &mut p.guide);
-        });
-        self.stage(Stage::GasDiffusion, |w| {
-            w.liquid.diffuse_gas(&w.params.liquid, &w.res, &w.solids, dt)
-        });
-        let degassed = self.stage(Stage::Degassing, |w| w.liquid.degas(&w.params.liquid, &w.res, dt));
-        if self.params.liquid.degassing_rate > 0.0 {
-            self.counters.gas_degassed += degassed;
-            self.counters.gas_released += degassed;
-        }
+        // 8. guided streams, gas diffusion (eq. (8)), degassing
+        self.stage(Stage::Streams, |w| w.guide_streams());
+        self.stage(Stage::GasDiffusion, |w| w.liquid.diffuse_gas(&w.params.liquid, &w.res, &w.solids, dt));
+        self.stage(Stage::Degassing, |w| w.degas(dt));
         // 9. carbonation
         if self.params.bubbles.is_some() {
             self.carbonation_stages(dt)?;
         }
-        // 10. advect, move bodies, emit, remove
+        // 10. advect, move bodies and emit, remove what left the domain
         self.stage(Stage::Advect, |w| w.liquid.advect(&w.solids, dt));
         self.guard_liquid(Stage::Advect, dt)?;
-        let t_end = self.time + dt;
-        self.stage(Stage::Emit, |w| {
-            w.solids.move_to(t_end);
-            let (liquid, counters, v0) = (&mut w.liquid, &mut w.counters, w.res.volume);
-            w.emitters.emit(w.time, dt, |p| {
-                counters.emitted += 1;
-                counters.gas_emitted += p.gas * v0;
-                liquid.spawn(p);
-            });
-        });
-        self.stage(Stage::Remove, |w| {
-            let (removed, gas) =
-                w.liquid
-                    .remove_outside(w.params.domain_min, w.params.domain_max, w.res.volume);
-            if removed > 0 {
-                w.counters.gas_removed += gas;
-                w.counters.removed += removed;
-            }
-        });
-        self.time = t_end;
+        self.stage(Stage::Emit, |w| w.move_bodies_and_emit(dt));
+        self.stage(Stage::Remove, |w| w.remove_escaped());
+        self.time += dt;
         self.counters.steps += 1;
         self.counters.last_dt = dt;
         Ok(dt)
+    }
+
+    /// Stage 4: the bodies' velocities over [t, t + dt] (from their scripted poses) enter the
+    /// solid contacts.
+    fn bodies_over(&mut self, dt: f64) {
+        if self.solids.any_moving {
+            self.solids.set_velocities(self.time, dt);
+            self.liquid.update_contacts(&self.solids);
+        }
+    }
+
+    /// Stages 5 and 7: one phase of the pressure solve, its figures into the counters.
+    fn pressure_solve(&mut self, phase: Phase, dt: f64) {
+        let rep = self.liquid.pressure_solve(&self.params.liquid, phase, &self.res, &self.solids, dt);
+        let (Some(rep), c) = (rep, &mut self.counters) else {
+            return;
+        };
+        match phase {
+            Phase::Divergence => {
+                c.divergence_iterations = rep.iterations;
+                c.divergence_error = rep.error;
+            }
+            Phase::Density => {
+                c.density_iterations = rep.iterations;
+                c.density_error = rep.error;
+                c.worst_density_error = c.worst_density_error.max(rep.error);
+                if rep.over_tolerance {
+                    c.steps_over_tolerance += 1;
+                }
+            }
+        }
+    }
+
+    /// Stage 6: gravity, viscosity, wall friction, surface tension -> predicted velocities.
+    fn predict(&mut self, dt: f64) {
+        let g = self.params.gravity;
+        self.liquid.predict(&self.params.liquid, g, &self.res, &self.solids, dt);
+    }
+
+    /// Stage 8: stream particles near their nozzle keep its velocity.
+    fn guide_streams(&mut self) {
+        let p = &mut self.liquid.state.particles;
+        self.emitters.guide(self.time, &p.x, &mut p.v, &mut p.guide);
+    }
+
+    /// Stage 8: the free surface gives its excess gas to the air.
+    fn degas(&mut self, dt: f64) {
+        if self.params.liquid.degassing_rate > 0.0 {
+            let lost = self.liquid.degas(&self.params.liquid, &self.res, dt);
+            self.counters.gas_degassed += lost;
+            self.counters.gas_released += lost;
+        }
+    }
+
+    /// Stage 10: bodies to their poses at t + dt; the streams lay their new layers.
+    fn move_bodies_and_emit(&mut self, dt: f64) {
+        self.solids.move_to(self.time + dt);
+        let (liquid, counters, v0) = (&mut self.liquid, &mut self.counters, self.res.volume);
+        self.emitters.emit(self.time, dt, |p| {
+            counters.emitted += 1;
+            counters.gas_emitted += p.gas * v0;
+            liquid.spawn(p);
+        });
+    }
+
+    /// Stage 10: particles outside the domain are removed, with the gas they carry.
+    fn remove_escaped(&mut self) {
+        let (lo, hi) = (self.params.domain_min, self.params.domain_max);
+        let (removed, gas) = self.liquid.remove_outside(lo, hi, self.res.volume);
+        if removed > 0 {
+            self.counters.gas_removed += gas;
+            self.counters.removed += removed;
+        }
     }
 
     /// Stage 9: the carbonation's stages, in order (`carbonation`'s module comment).
@@ -532,7 +569,7 @@ impl World {
     }
 
     fn diverged(&self, stage: Stage, kind: Option<Kind>, i: usize, problem: String, dt: f64) -> FrothError {
-        let (cause, suggestion) = guard::diagnose(&self.params, stage, kind, dt);
+        let (cause, suggestion) = guard::diagnose(&self.params, stage, kind, dt, self.speed_limit / guard::SPEED_FACTOR);
         let (id, position, velocity, neighbours) = match kind {
             Some(Kind::Liquid) => {
                 let p = self.liquid();

@@ -93,7 +93,7 @@ impl Grid {
             .unwrap_or(usize::MAX);
         if n_cells > MAX_CELLS || dims.iter().any(|&d| d > (1 << 21)) {
             return Err(GridError(format!(
-                "the domain {:.4} x {:.4} x {:.4} m needs {} x {} x {} = {} grid cells of {:.4} m, \
+                "the domain {} x {} x {} m needs {} x {} x {} = {} grid cells of {} m, \
                  more than the {} allowed: make the domain smaller or the particles larger",
                 ext.x, ext.y, ext.z, dims[0], dims[1], dims[2], n_cells, cell_size, MAX_CELLS
             )));
@@ -479,5 +479,13 @@ mod tests {
     fn oversized_domain_is_a_clear_error() {
         let e = Grid::new(DVec3::ZERO, DVec3::splat(100.0), 0.001).unwrap_err();
         assert!(e.0.contains("grid cells"), "{}", e.0);
+    }
+
+    /// Regression: the message said "grid cells of 0.0000 m" for cells below 0.1 mm.
+    #[test]
+    fn grid_cells_of_small_size_are_named_exactly() {
+        let e = Grid::new(DVec3::ZERO, DVec3::splat(1.0), 2e-5).unwrap_err();
+        assert!(e.0.contains("grid cells of 0.00002 m"), "{}", e.0);
+        assert!(e.0.contains("the domain 1 x 1 x 1 m"), "{}", e.0);
     }
 }

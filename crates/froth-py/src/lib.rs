@@ -110,6 +110,11 @@ impl Scene {
             })
             .collect()
     }
+    /// Frames between checkpoints (0: every two minutes of wall time).
+    #[getter]
+    fn checkpoint_every(&self) -> u32 {
+        self.inner.scene.output.checkpoint_every
+    }
     #[getter]
     fn path(&self) -> String {
         self.inner.path.display().to_string()
@@ -136,6 +141,20 @@ impl Scene {
             .iter()
             .map(|c| (c.name.clone(), c.position, c.target, c.up, c.fov))
             .collect()
+    }
+    /// What a run of the scene will hold and need, estimated before anything is allocated:
+    /// per part (liquid particles, grid cells, sites, bubbles) its count, bytes and the
+    /// parameter that sets it; and the memory this machine lets a run use [bytes].
+    fn estimate(&self) -> PyResult<(Vec<(String, f64, f64, String)>, u64)> {
+        let params = world_params(&self.inner, 1, None)?;
+        let e = froth_core::estimate::Estimate::of(&params);
+        Ok((
+            e.parts
+                .iter()
+                .map(|p| (p.what.to_string(), p.count, p.bytes, p.parameter.clone()))
+                .collect(),
+            params.memory_limit,
+        ))
     }
     /// The scene's solids as the liquid sees them (distance fields), for moving points out of
     /// them; built once, posed per call.

@@ -396,12 +396,16 @@ pub enum FormatName {
 #[serde(deny_unknown_fields, default)]
 pub struct Output {
     pub formats: Vec<FormatName>,
+    /// A checkpoint every this many frames; 0: whenever two minutes of wall time have passed
+    /// since the last one (and always after frame 0 and at the end).
+    pub checkpoint_every: u32,
 }
 
 impl Default for Output {
     fn default() -> Self {
         Output {
             formats: vec![FormatName::Ply, FormatName::Vtk],
+            checkpoint_every: 0,
         }
     }
 }

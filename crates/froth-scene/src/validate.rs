@@ -530,6 +530,15 @@ pub fn check(s: &Scene, dir: &Path, text: &str) -> Vec<Problem> {
         check_bubbles(&mut c, b, s);
     }
     check_render(&mut c, &s.render);
+    if s.output.checkpoint_every > 1_000_000 {
+        c.fail(
+            "output.checkpoint_every",
+            format!(
+                "{} is out of range; allowed 0 (every two minutes of wall time) to 1000000 frames",
+                s.output.checkpoint_every
+            ),
+        );
+    }
     if s.output.formats.is_empty() {
         c.fail("output.formats", "at least one of \"ply\", \"vtk\"".into());
     }
