@@ -17,32 +17,18 @@ surface, not the top of a pouring stream or of a splash (froth's scenes are z up
 
 from __future__ import annotations
 
-import csv
+import io
 import math
 import os
 from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, particle_radius, read_ply
+from froth.frames import RunDirError, particle_radius, read_ply, read_stats, write_atomic
 
-
-
-def read_stats(run_dir: Path) -> dict[str, np.ndarray]:
-    path = run_dir / "stats.csv"
-    if not path.is_file():
-        raise RunDirError(f"{run_dir}: no stats.csv (is it a froth run directory? `froth run` writes one)")
-    with path.open() as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
-        raise RunDirError(f"{path}: no rows")
-    out = {}
-    for k in rows[0]:
-        try:
-            out[k] = np.array([float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rows])
-        except ValueError:
-            continue
-    return out
+# A frame's liquid may span at most this many slabs of the level histogram: a run's pool is at
+# most a few thousand particles high; a larger span is a frame that is not this run's.
+MAX_SLABS = 10_000_000
 
 
 def pool_level(z: np.ndarray, spacing: float) -> float:
@@ -61,17 +47,22 @@ def liquid_levels(run_dir: Path, frames: np.ndarray) -> np.ndarray:
     levels = []
     for k in frames.astype(int):
         p = run_dir / f"liquid_{k:05d}.ply"
-        z = read_ply(p).get("z") if p.is_file() else None
-        levels.append(pool_level(z.astype(float), spacing) if z is not None else math.nan)
+        if not p.exists():
+            levels.append(math.nan)
+            continue
+        z = read_ply(p)["z"].astype(float)
+        if len(z) and (float(z.max()) - float(z.min())) / spacing > MAX_SLABS:
+            raise RunDirError(f"{p}: its particles span {float(z.max()) - float(z.min()):.3g} m in height, "
+                              f"{MAX_SLABS:.0e} particle spacings or more: not a frame of this run")
+        levels.append(pool_level(z, spacing))
     return np.array(levels)
 
 
 def bubble_diameters(run_dir: Path, frame: int) -> np.ndarray | None:
     p = run_dir / f"bubbles_{frame:05d}.ply"
-    if not p.is_file():
+    if not p.exists():
         return None
-    cols = read_ply(p)
-    return 2.0 * cols["radius"].astype(float) if "radius" in cols else None
+    return 2.0 * read_ply(p)["radius"].astype(float)
 
 
 def _counts(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
@@ -152,7 +143,10 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
         k = int(np.argmin(np.abs(t - want)))
         sizes.append((float(t[k]), bubble_diameters(run_dir, int(frames[k]))))
     out_dir = run_dir / "plots"
-    out_dir.mkdir(exist_ok=True)
+    try:
+        out_dir.mkdir(exist_ok=True)
+    except FileExistsError:
+        raise OSError(f"cannot make {out_dir}: a file of that name is in the way") from None
     written = []
     for name, draw in PANELS:
         fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
@@ -171,8 +165,9 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
 
 
 def _save(fig, path: Path) -> Path:
-    """Saves atomically: a temporary file in the same folder, then a rename."""
-    tmp = path.with_name(f".{path.name}.partial")
-    fig.savefig(tmp, format="png")
-    os.replace(tmp, path)
+    """Saves atomically (`write_atomic`): drawn in memory, then a temporary file in the same
+    folder, then a rename."""
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    write_atomic(path, buf.getvalue())
     return path

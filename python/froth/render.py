@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, frame_numbers, read_ply, run_scene
+from froth.frames import RunDirError, frame_numbers, positions, read_ply, run_scene, write_atomic
 from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
 LAYERS = ("liquid", "bubbles", "glass", "composite")
@@ -333,12 +333,17 @@ def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size:
 
 
 def _to_png(mi, img, path: Path) -> None:
-    """Linear RGBA render -> sRGB 8-bit PNG with alpha, written atomically."""
+    """Linear RGBA render -> sRGB 8-bit PNG with alpha, encoded in memory and written atomically
+    (`write_atomic`: a full disk fails loudly and leaves no half image)."""
+    import io
+
+    from PIL import Image
+
     bmp = mi.Bitmap(img, channel_names=["R", "G", "B", "A"]) if not isinstance(img, mi.Bitmap) else img
     bmp = bmp.convert(mi.Bitmap.PixelFormat.RGBA, mi.Struct.Type.UInt8, srgb_gamma=True)
-    tmp = path.with_name(f".{path.stem}.partial.png")
-    bmp.write(str(tmp))
-    os.replace(tmp, path)
+    buf = io.BytesIO()
+    Image.fromarray(np.array(bmp, copy=True).reshape(bmp.height(), bmp.width(), 4), "RGBA").save(buf, format="PNG")
+    write_atomic(path, buf.getvalue())
 
 
 def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_set=None, segments: int = 160) -> FrameData:
@@ -348,16 +353,15 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
     surface = run_dir / f"surface_{k:05d}.ply"
     if not surface.exists():
         surfaces(run_dir, str(k), progress=False)
-    has_liquid = False
-    if surface.exists():
-        with surface.open("rb") as f:
-            has_liquid = b"element face 0\n" not in f.read(400)
+    # Read (and so checked) before Mitsuba sees it: Mitsuba takes any PLY.
+    v, t, n = read_mesh_ply(surface, normals=True) if surface.exists() else (None, np.zeros((0, 3)), None)
+    has_liquid = len(t) > 0
     bx, br, bd = np.zeros((0, 3)), np.zeros(0), np.zeros(0, bool)
     bpath = run_dir / f"bubbles_{k:05d}.ply"
     if bpath.exists():
         cols = read_ply(bpath)
         if len(cols["x"]):
-            bx = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64)
+            bx = positions(cols)
             br = cols["radius"].astype(np.float64)
             bd = cols["dry"].astype(bool)
     meshes = scene.solid_meshes(time, segments)
@@ -365,7 +369,6 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
         # The reconstructed surface reaches a little past the particles, into a glass wall: pull
         # it back to WALL_GAP outside the solids, so that liquid and glass never overlap (two
         # overlapping dielectrics confuse which medium a ray is in).
-        v, t, n = read_mesh_ply(surface, normals=True)
         surface = tmp / f"liquid_at_walls_{k:05d}.ply"
         solid_set = solid_set or scene.solids()
         surface.write_bytes(mesh_ply_bytes(solid_set.push_out(v, time, WALL_GAP), t, n))
@@ -440,7 +443,12 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
     cam = scene_camera(scene, scene.solid_meshes(0.0, 16), camera, wh[0] / wh[1] if wh else None)
     settings = Settings(look, cam, wh or image_size(cam, q, size), spp or q.spp, q.max_depth)
     out_dir = Path(out) if out else render_dir(run_dir, camera)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for l in want_layers:
+            (out_dir / l).mkdir(exist_ok=True)
+    except FileExistsError as e:
+        raise OSError(f"cannot make {e.filename or out_dir}: a file of that name is in the way") from None
     stamp = out_dir / "settings.json"
     old = None
     if stamp.exists():
@@ -448,6 +456,8 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
             old = json.loads(stamp.read_text())
         except (OSError, ValueError):
             old = None
+        if old is not None and not isinstance(old, dict):
+            old = {}  # not froth's: its images' settings are unknown
     stale = old is not None and old != settings.key()
     if stale:
         # One directory, one set of settings: a video never mixes two looks or sizes.
@@ -457,11 +467,7 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
         print(f"froth: {out_dir}: its {len(gone)} images were made with other settings "
               f"({', '.join(k for k in settings.key() if old.get(k) != settings.key()[k])}); removed, rendering again",
               file=sys.stderr)
-    tmp_stamp = stamp.with_name(".settings.json.partial")
-    tmp_stamp.write_text(json.dumps(settings.key(), indent=1))
-    os.replace(tmp_stamp, stamp)
-    for l in want_layers:
-        (out_dir / l).mkdir(exist_ok=True)
+    write_atomic(stamp, json.dumps(settings.key(), indent=1).encode())
     fps = scene.fps
     env = studio_envmap(mi)
     solid_set = scene.solids()

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, frame_numbers, particle_radius, read_ply
+from froth.frames import RunDirError, _read_bytes, frame_numbers, particle_radius, positions, read_ply, write_atomic
 
 SMOOTHING_LENGTH = 2.0  # particle radii
 CUBE_SIZE = 0.5  # particle radii
@@ -75,19 +75,32 @@ def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None) ->
 
 def read_mesh_ply(path: Path, normals: bool = False):
     """Vertices and triangles (and with `normals`, the vertex normals) of a surface written by
-    `mesh_ply_bytes`."""
-    data = path.read_bytes()
+    `mesh_ply_bytes`, checked: its header, its length, finite vertices and triangles of three
+    vertex indices within range."""
+    data = _read_bytes(path)
+    again = "make it again with `froth surface --force`"
     try:
         end = data.index(b"end_header\n") + len(b"end_header\n")
-        head = data[:end].decode().splitlines()
+        head = data[:end].decode("ascii").splitlines()
+        if head[:2] != ["ply", "format binary_little_endian 1.0"]:
+            raise ValueError("not binary little-endian PLY")
         nv = int(next(h for h in head if h.startswith("element vertex")).split()[2])
         nf = int(next(h for h in head if h.startswith("element face")).split()[2])
-        if sum(h.startswith("property float") for h in head) != 6:
-            raise ValueError("not x, y, z, nx, ny, nz")
+        props = [h.split()[1:] for h in head if h.startswith("property")]
+        if props != [["float", c] for c in ("x", "y", "z", "nx", "ny", "nz")] + [["list", "uchar", "int", "vertex_indices"]]:
+            raise ValueError("not x, y, z, nx, ny, nz and vertex_indices")
+        if nv < 0 or nf < 0:
+            raise ValueError("a negative count")
+        if len(data) - end != nv * 24 + nf * 13:
+            raise ValueError(f"{len(data) - end} bytes of data, its header says {nv * 24 + nf * 13}: truncated or padded")
         verts = np.frombuffer(data, dtype="<f4", count=nv * 6, offset=end).reshape(nv, 6)
         faces = np.frombuffer(data, dtype=[("n", "u1"), ("i", "<i4", (3,))], count=nf, offset=end + nv * 24)
-    except (ValueError, StopIteration, UnicodeDecodeError) as e:
-        raise RunDirError(f"{path}: not a surface mesh written by `froth surface` ({e or 'truncated'}); make it again with --force") from None
+        if not np.isfinite(verts).all():
+            raise ValueError("a vertex that is not finite")
+        if nf and ((faces["n"] != 3).any() or faces["i"].min() < 0 or faces["i"].max() >= nv):
+            raise ValueError("a face that is not a triangle of its vertices")
+    except (ValueError, StopIteration, IndexError, UnicodeDecodeError) as e:
+        raise RunDirError(f"{path}: not a surface mesh written by `froth surface` ({e or 'truncated'}); {again}") from None
     if normals:
         return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64), verts[:, 3:].astype(np.float64)
     return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64)
@@ -144,12 +157,15 @@ def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool 
     for k in todo:
         out = run_dir / f"surface_{k:05d}.ply"
         if force or not out.exists():
-            cols = read_ply(run_dir / f"liquid_{k:05d}.ply")
-            x = np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64) if len(cols["x"]) else np.zeros((0, 3))
-            v, t, n = reconstruct(x, r)
-            tmp = out.with_name(f".{out.name}.partial")
-            tmp.write_bytes(mesh_ply_bytes(v, t, n))
-            os.replace(tmp, out)
+            src = run_dir / f"liquid_{k:05d}.ply"
+            x = positions(read_ply(src))
+            try:
+                v, t, n = reconstruct(x, r)
+            except RuntimeError as e:  # splashsurf's own refusal, e.g. particles too far apart to grid
+                why = str(e).strip().splitlines()
+                why = " ".join(w.strip() for w in why[:4] if w.strip() and "backtrace" not in w.lower())
+                raise RunDirError(f"{src}: splashsurf cannot reconstruct a surface from its particles ({why[:200]})") from None
+            write_atomic(out, mesh_ply_bytes(v, t, n))
             written.append(out)
         if bar is not None:
             bar.update(1)

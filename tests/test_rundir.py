@@ -1,0 +1,272 @@
+"""A damaged run directory is named, not a traceback: `froth plot`, `froth surface` and
+`froth render` on frames, scene.toml or stats.csv that are damaged end with exit 2 and one line
+naming the file and what is wrong."""
+
+import math
+import struct
+
+import numpy as np
+import pytest
+
+from conftest import froth_cmd, froth_main
+
+# ---------------------------------------------------------------------------------------------
+# Ways to damage a frame file of froth's binary PLY: each takes the file's bytes and returns the
+# damaged bytes (or does something else to the path), with words the message must hold.
+
+
+def split(data: bytes) -> tuple[bytes, bytes]:
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    return data[:end], data[end:]
+
+
+def garbage_body(data):
+    head, body = split(data)
+    return head + np.random.default_rng(7).bytes(len(body))
+
+
+def nan_value(data):
+    head, body = split(data)
+    return head + struct.pack("<f", math.nan) + body[4:]  # the first vertex's x
+
+
+def inf_value(data):
+    head, body = split(data)
+    return head + body[:4] + struct.pack("<f", math.inf) + body[8:]  # the first vertex's y
+
+
+def foreign_properties(data):
+    head, body = split(data)
+    n = int(next(l for l in head.decode().splitlines() if l.startswith("element vertex")).split()[2])
+    k = len(body) // max(n, 1) // 4
+    props = "".join(f"property float p{i}\n" for i in range(k))
+    return f"ply\nformat binary_little_endian 1.0\nelement vertex {n}\n{props}end_header\n".encode() + body
+
+
+def count_too_small(data):
+    head, body = split(data)
+    lines = head.decode().splitlines(keepends=True)
+    n = int(next(l for l in lines if l.startswith("element vertex")).split()[2])
+    return "".join(f"element vertex {n - 1}\n" if l.startswith("element vertex") else l for l in lines).encode() + body
+
+
+def count_not_a_number(data):
+    head, body = split(data)
+    lines = head.decode().splitlines(keepends=True)
+    return "".join("element vertex many\n" if l.startswith("element vertex") else l for l in lines).encode() + body
+
+
+def count_negative(data):
+    head, body = split(data)
+    lines = head.decode().splitlines(keepends=True)
+    return "".join("element vertex -1\n" if l.startswith("element vertex") else l for l in lines).encode() + body
+
+
+def truncated(data):
+    return data[:-10]
+
+
+def empty(data):
+    return b""
+
+
+def ascii_format(data):
+    return data.replace(b"binary_little_endian", b"ascii", 1)
+
+
+def x_as_uint(data):
+    return data.replace(b"property float x\n", b"property uint x\n", 1)
+
+
+def duplicate_property(data):
+    return data.replace(b"property float y\n", b"property float x\n", 1)
+
+
+def face_element(data):
+    return data.replace(b"end_header\n", b"element face 0\nproperty list uchar int vertex_indices\nend_header\n", 1)
+
+
+FRAME_DAMAGE = [
+    (garbage_body, "not finite"),
+    (nan_value, "x: not finite"),
+    (inf_value, "y: not finite"),
+    (foreign_properties, "no property 'x'"),
+    (count_too_small, "bytes after its"),
+    (count_not_a_number, "element vertex many"),
+    (count_negative, "element vertex -1"),
+    (truncated, "truncated"),
+    (empty, "not a PLY file"),
+    (ascii_format, "binary little-endian"),
+    (x_as_uint, "x: uint"),
+    (duplicate_property, "two properties 'x'"),
+    (face_element, "element 'face'"),
+]
+
+
+def damage(path, how):
+    path.write_bytes(how(path.read_bytes()))
+
+
+def assert_named(rc, err, *words):
+    assert rc == 2, (rc, err)
+    assert "Traceback" not in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    for w in words:
+        assert w in err, (w, err)
+
+
+@pytest.mark.parametrize("how,words", FRAME_DAMAGE, ids=[f.__name__ for f, _ in FRAME_DAMAGE])
+def test_damaged_liquid_frame_is_named_by_plot_surface_and_render(copy_run, how, words):
+    run = copy_run()
+    damage(run / "liquid_00001.ply", how)
+    for args in (("plot", run), ("surface", run, "--quiet"),
+                 ("render", run, "--frames", "1", "--size", "16", "--spp", "1", "--layers", "liquid", "--quiet")):
+        rc, _, err = froth_main(*args)
+        assert_named(rc, err, "liquid_00001.ply", words)
+
+
+# Random bytes hold few floats that are not finite in a frame of nine bubbles: it is the radii
+# (and dry flags) that give them away.
+BUBBLE_DAMAGE = [(garbage_body, "bubble radii are positive")] + FRAME_DAMAGE[1:] + [
+    (lambda d: d.replace(b"property float radius\n", b"property float size\n", 1), "no property 'radius'"),
+]
+
+
+def negative_radius(path):
+    from froth.frames import read_ply
+
+    cols = read_ply(path)
+    head, body = split(path.read_bytes())
+    row = np.frombuffer(body, dtype=np.dtype([(k, v.dtype) for k, v in cols.items()])).copy()
+    row["radius"][0] = -0.002
+    path.write_bytes(head + row.tobytes())
+
+
+def dry_not_0_or_1(path):
+    from froth.frames import read_ply
+
+    cols = read_ply(path)
+    head, body = split(path.read_bytes())
+    row = np.frombuffer(body, dtype=np.dtype([(k, v.dtype) for k, v in cols.items()])).copy()
+    row["dry"][0] = 7
+    path.write_bytes(head + row.tobytes())
+
+
+@pytest.mark.parametrize("how,words", BUBBLE_DAMAGE, ids=[f.__name__ for f, _ in FRAME_DAMAGE] + ["no_radius"])
+def test_damaged_bubble_frame_is_named_by_plot_and_render(copy_run, how, words):
+    run = copy_run()
+    damage(run / "bubbles_00001.ply", how)
+    for args in (("plot", run, "--times", "0.05"),
+                 ("render", run, "--frames", "1", "--size", "16", "--spp", "1", "--layers", "bubbles", "--quiet")):
+        rc, _, err = froth_main(*args)
+        assert_named(rc, err, "bubbles_00001.ply", words)
+
+
+@pytest.mark.parametrize("how,words", [(negative_radius, "radius: -0.002"), (dry_not_0_or_1, "dry: 7")])
+def test_bubble_frame_with_impossible_values_is_named(copy_run, how, words):
+    run = copy_run()
+    how(run / "bubbles_00001.ply")
+    rc, _, err = froth_main("plot", run, "--times", "0.05")
+    assert_named(rc, err, "bubbles_00001.ply", words)
+
+
+def test_directory_named_like_a_frame_is_named(copy_run):
+    run = copy_run()
+    (run / "liquid_00001.ply").unlink()
+    (run / "liquid_00001.ply").mkdir()
+    for args in (("plot", run), ("surface", run, "--quiet"),
+                 ("render", run, "--frames", "1", "--size", "16", "--spp", "1", "--layers", "liquid", "--quiet")):
+        rc, _, err = froth_main(*args)
+        assert_named(rc, err, "liquid_00001.ply", "a directory")
+
+
+def test_frame_file_with_a_name_froth_does_not_write_is_not_a_traceback(copy_run):
+    run = copy_run()
+    (run / "liquid_1x.ply").write_bytes((run / "liquid_00001.ply").read_bytes())
+    rc, stdout, err = froth_main("surface", run, "--quiet")
+    assert rc == 0 and "3 surface meshes" in stdout and "Traceback" not in err, err
+
+
+def test_huge_finite_coordinates_are_named_by_surface_and_plot(copy_run):
+    """Finite but absurd positions (1e30 m) are not a frame of this run: splashsurf cannot grid
+    them and the plot's level histogram would need 1e32 bins."""
+    run = copy_run()
+    p = run / "liquid_00001.ply"
+    head, body = split(p.read_bytes())
+    p.write_bytes(head + body[:8] + struct.pack("<f", 1e30) + body[12:])  # the first vertex's z
+    rc, _, err = froth_main("surface", run, "--quiet")
+    assert_named(rc, err, "liquid_00001.ply", "splashsurf")
+    rc, _, err = froth_main("plot", run)
+    assert_named(rc, err, "liquid_00001.ply", "span")
+
+
+# ---------------------------------------------------------------------------------------------
+# scene.toml and stats.csv
+
+
+SCENE_DAMAGE = [
+    ("missing", None, "no scene.toml"),
+    ("garbage", np.random.default_rng(3).bytes(300), "scene.toml"),
+    ("empty", b"", "scene.toml"),
+    ("liquid not a table", b"version = 1\nliquid = 3\n", "scene.toml"),
+    ("radius negative", b"version = 1\n[liquid]\nparticle_radius = -1.0\n", "scene.toml"),
+    ("radius a word", b"version = 1\n[liquid]\nparticle_radius = \"big\"\n", "scene.toml"),
+    ("a directory", "dir", "scene.toml"),
+]
+
+
+@pytest.mark.parametrize("what,content,words", SCENE_DAMAGE, ids=[s[0] for s in SCENE_DAMAGE])
+def test_damaged_scene_toml_is_named(copy_run, what, content, words):
+    run = copy_run()
+    p = run / "scene.toml"
+    p.unlink()
+    if content == "dir":
+        p.mkdir()
+    elif content is not None:
+        p.write_bytes(content)
+    for args in (("plot", run), ("surface", run, "--quiet"),
+                 ("render", run, "--frames", "1", "--size", "16", "--spp", "1", "--layers", "liquid", "--quiet"),
+                 ("video", run, "--layer", "liquid")):
+        if args[0] == "video":
+            (run / "render" / "liquid").mkdir(parents=True, exist_ok=True)
+            (run / "render" / "liquid" / "00000.png").write_bytes(b"")
+        rc, _, err = froth_main(*args)
+        assert rc == 2 and "Traceback" not in err and words in err, (args, err)
+
+
+STATS_DAMAGE = [
+    ("missing", None, "no stats.csv"),
+    ("empty", b"", "no header"),
+    ("header only", b"frame,time,n_liquid\n", "no rows"),
+    ("binary garbage", np.random.default_rng(5).bytes(400), "stats.csv"),
+    ("a NUL byte", b"frame,time\n0,0\x00\n", "stats.csv"),
+    ("no time column", b"frame,n_liquid\n0,27\n", "no column 'time'"),
+    ("a short row", b"frame,time,n_liquid\n0,0,27\n1,0.05\n", "row 2"),
+    ("a long row", b"frame,time,n_liquid\n0,0,27,5\n", "row 1"),
+    ("a word for a number", b"frame,time,n_liquid\n0,0,lots\n", "n_liquid"),
+    ("a fractional frame", b"frame,time\n0.5,0\n", "frame"),
+    ("a negative frame", b"frame,time\n-1,0\n", "frame"),
+    ("a huge frame", b"frame,time\n1e30,0\n", "frame"),
+    ("time not finite", b"frame,time\n0,nan\n", "time"),
+    ("a directory", "dir", "stats.csv"),
+]
+
+
+@pytest.mark.parametrize("what,content,words", STATS_DAMAGE, ids=[s[0] for s in STATS_DAMAGE])
+def test_damaged_stats_csv_is_named_by_plot(copy_run, what, content, words):
+    run = copy_run()
+    p = run / "stats.csv"
+    p.unlink()
+    if content == "dir":
+        p.mkdir()
+    elif content is not None:
+        p.write_bytes(content)
+    rc, _, err = froth_main("plot", run)
+    assert_named(rc, err, "stats.csv", words)
+
+
+def test_damaged_frame_reported_through_the_real_command_line(copy_run):
+    run = copy_run()
+    damage(run / "liquid_00002.ply", garbage_body)
+    rc, _, err = froth_cmd("plot", run)
+    assert_named(rc, err, "liquid_00002.ply", "not finite")
