@@ -14,6 +14,7 @@ the stepping loop is timed.
 from __future__ import annotations
 
 import json
+import math
 import resource
 import sys
 import tempfile
@@ -108,8 +109,12 @@ def run_scene(ref: str, preview: bool, until: float | None, threads: int, every:
     t0 = time.perf_counter()
     next_report = every
     while world.time < t_end - 1e-12:
-        world.step(min(next_report, t_end) - world.time)
+        # The scene's own steps (only the last is cut to land on the end): reports come after the
+        # first step past each report time, so an interval shorter than a step reports every step
+        # instead of making the steps that short.
+        world.step(t_end - world.time)
         if world.time >= next_report - 1e-12 or world.time >= t_end - 1e-12:
+            next_report = every * (math.floor((world.time + 1e-12) / every) + 1)
             row = {
                 "time": world.time,
                 "wall_s": time.perf_counter() - t0,
@@ -124,17 +129,56 @@ def run_scene(ref: str, preview: bool, until: float | None, threads: int, every:
             print(f"t={world.time:6.3f} s  wall {row['wall_s']:8.1f} s  steps {world.steps:6d}  liquid {world.n_liquid:7d}  "
                   f"bubbles {world.n_bubbles:7d}  sub-steps {world.bubble_substeps:3d}  "
                   + "  ".join(f"{k} {v:.1f}" for k, v in t.items()), flush=True)
-            next_report += every
     return {"scene": ref, "preview": preview, "threads": threads, "rows": rows}
 
 
+# Fluid particle counts a benchmark run may have: below MIN_SIZE the block is a few particles
+# across, above MAX_SIZE one run takes more memory and time than a benchmark should.
+MIN_SIZE, MAX_SIZE, MAX_SIZES = 1000, 2_000_000, 16
+
+
+def parse_sizes(spec: str) -> list[int]:
+    """`--sizes`: fluid particle counts, comma separated, each MIN_SIZE to MAX_SIZE."""
+    items = [s.strip() for s in str(spec).split(",")]
+    if not any(items) or len(items) > MAX_SIZES:
+        raise ValueError(f"'{spec}': give 1 to {MAX_SIZES} particle counts, comma separated (e.g. 25000,50000)")
+    out = []
+    for s in items:
+        if not s.isascii() or not s.isdigit():
+            raise ValueError(f"'{spec}': '{s}' is not a whole number of particles")
+        n = int(s)
+        if not MIN_SIZE <= n <= MAX_SIZE:
+            raise ValueError(f"'{spec}': {n} is out of range; allowed {MIN_SIZE} to {MAX_SIZE} particles")
+        out.append(n)
+    return out
+
+
+def _json_target(path: str | None) -> Path | None:
+    """The --json file, checked before the benchmark runs (not after an hour of it)."""
+    if path is None:
+        return None
+    p = Path(path)
+    if not str(path) or p.is_dir():
+        raise OSError(f"cannot write --json {str(path)!r}: a directory; give a file name")
+    if not p.parent.is_dir():
+        raise OSError(f"cannot write --json {path}: no folder {p.parent}")
+    return p
+
+
+def _write_json(p: Path | None, obj) -> None:
+    if p is not None:
+        from froth.frames import write_atomic
+
+        write_atomic(p, json.dumps(obj, indent=2).encode())
+
+
 def main(args) -> int:
+    target = _json_target(args.json)
     if args.scene:
         res = run_scene(args.scene, args.preview, args.until, args.threads, args.every)
-        if args.json:
-            Path(args.json).write_text(json.dumps(res, indent=2))
+        _write_json(target, res)
         return 0
-    sizes = [int(s) for s in str(args.sizes).split(",") if s.strip()]
+    sizes = args.sizes if isinstance(args.sizes, list) else parse_sizes(args.sizes)
     results = []
     peer_error = None
     for n in sizes:
@@ -160,6 +204,5 @@ def main(args) -> int:
                     peer_error = str(e)
                     print(f"froth: SPlisHSPlasH not run: {e}", file=sys.stderr)
             results.append(row)
-    if args.json:
-        Path(args.json).write_text(json.dumps({"sim_time": args.sim_time, "threads": args.threads, "results": results}, indent=2))
+    _write_json(target, {"sim_time": args.sim_time, "threads": args.threads, "results": results})
     return 0

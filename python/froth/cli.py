@@ -1,13 +1,26 @@
-"""The ``froth`` command."""
+"""The ``froth`` command.
+
+Bad input never ends in a traceback: every option is checked here (argparse prints the option,
+the value and what is allowed, exit 2), and what the commands find wrong with a scene or a run
+directory comes back as `SceneError` or `RunDirError` (exit 2) with the file and what is wrong;
+a file that cannot be written is exit 1, a simulation that diverges 3.
+"""
 
 from __future__ import annotations
 
 import argparse
+import io
+import math
 import sys
+from pathlib import Path
 
 EXIT_SCENE = 2
 EXIT_SIM = 3
 EXIT_IO = 1
+
+U64_MAX = 2**64 - 1
+MAX_THREADS = 1024
+MAX_TIMES = 12
 
 
 def _kv(s: str) -> tuple[str, str]:
@@ -19,37 +32,92 @@ def _kv(s: str) -> tuple[str, str]:
     return k.strip(), v.strip()
 
 
-def _positive_int(s: str) -> int:
-    try:
-        v = int(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{s}' is not a whole number")
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"{v} is negative; allowed: 0 (all cores) or more")
-    return v
+def _whole(lo: int, hi: int, what: str, note: str = ""):
+    """An argparse type: a whole number in [lo, hi]."""
+
+    def parse(s: str) -> int:
+        t = s.strip()
+        if not (t.isascii() and (t.isdigit() or (t[:1] in "+-" and t[1:].isdigit()))):
+            raise argparse.ArgumentTypeError(f"'{s}' is not a whole number; allowed {lo}{note} to {hi} {what}")
+        if len(t.lstrip("+-")) > 30:  # beyond every limit here; int() of it is no question
+            raise argparse.ArgumentTypeError(f"'{s[:40]}...' is out of range; allowed {lo}{note} to {hi} {what}")
+        v = int(t)
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(f"{v} is out of range; allowed {lo}{note} to {hi} {what}")
+        return v
+
+    return parse
 
 
-def _positive_float(s: str) -> float:
+def _number(lo: float, hi: float, what: str, low_open: bool = True):
+    """An argparse type: a finite number in (lo, hi] (or [lo, hi])."""
+
+    def parse(s: str) -> float:
+        try:
+            v = float(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{s}' is not a number of {what}") from None
+        ok = math.isfinite(v) and (v > lo if low_open else v >= lo) and v <= hi
+        if not ok:
+            raise argparse.ArgumentTypeError(f"{s.strip()}: out of range; allowed {'(' if low_open else '['}{lo:g}, {hi:g}] {what}")
+        return v
+
+    return parse
+
+
+def _text(what: str):
+    """An argparse type: a non-empty string (a path, a name, a list)."""
+
+    def parse(s: str) -> str:
+        if not s.strip():
+            raise argparse.ArgumentTypeError(f"{s!r}: empty; give {what}")
+        return s
+
+    return parse
+
+
+def _times(s: str) -> list[float]:
+    items = [x.strip() for x in s.split(",")]
+    if not any(items) or len(items) > MAX_TIMES:
+        raise argparse.ArgumentTypeError(f"'{s}': give 1 to {MAX_TIMES} times in seconds, comma separated (e.g. 0.5,1,2)")
+    out = []
+    for x in items:
+        try:
+            v = float(x)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{s}': '{x}' is not a number of seconds") from None
+        if not (math.isfinite(v) and v >= 0):
+            raise argparse.ArgumentTypeError(f"'{s}': {x} s is out of range; allowed 0 or more seconds")
+        out.append(v)
+    return out
+
+
+def _sizes(s: str) -> list[int]:
+    from froth.bench import parse_sizes
+
     try:
-        v = float(s)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{s}' is not a number of seconds")
-    if not v > 0:
-        raise argparse.ArgumentTypeError(f"{v} s: must be positive")
-    return v
+        return parse_sizes(s)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def parser() -> argparse.ArgumentParser:
+    from froth.bench import MAX_SIZE, MIN_SIZE
+
+    threads = _whole(0, MAX_THREADS, "threads", " (all cores)")
+    seconds = _number(0.0, 1e6, "seconds")
+    path = _text("a path")
+    frames = _text("frames as A:B, A:B:STEP, N or a comma list")
     p = argparse.ArgumentParser(prog="froth", description="Simulate bubbling and frothing liquids (SI units).")
     sub = p.add_subparsers(dest="command", required=True)
 
     r = sub.add_parser("run", help="simulate a scene and write its frames")
-    r.add_argument("scene", help="a shipped scene name (see `froth scenes`) or a scene file")
-    r.add_argument("--out", help="run directory (default: out/NAME[-preview])")
+    r.add_argument("scene", type=_text("a scene name or file"), help="a shipped scene name (see `froth scenes`) or a scene file")
+    r.add_argument("--out", type=path, help="run directory (default: out/NAME[-preview])")
     r.add_argument("--preview", action="store_true", help="use the scene's preview resolution")
-    r.add_argument("--until", type=_positive_float, help="simulate until this time [s]")
-    r.add_argument("--threads", type=_positive_int, default=0, help="worker threads (0 = all cores)")
-    r.add_argument("--seed", type=_positive_int, help="seed of every random generator")
+    r.add_argument("--until", type=seconds, help="simulate until this time [s], (0, 1e6]")
+    r.add_argument("--threads", type=threads, default=0, help=f"worker threads (0 = all cores, at most {MAX_THREADS})")
+    r.add_argument("--seed", type=_whole(0, U64_MAX, "(a 64-bit seed)"), help="seed of every random generator, 0 to 2^64-1")
     r.add_argument("--set", dest="sets", type=_kv, action="append", default=[], metavar="KEY=VALUE",
                    help="override a scene parameter by its dotted name, e.g. liquid.particle_radius=3mm")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -57,59 +125,92 @@ def parser() -> argparse.ArgumentParser:
     sub.add_parser("scenes", help="list the shipped scenes")
 
     sf = sub.add_parser("surface", help="reconstruct the liquid's surface mesh of every frame (splashsurf)")
-    sf.add_argument("run_dir", help="a run directory written by `froth run`")
-    sf.add_argument("--frames", help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
+    sf.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
+    sf.add_argument("--frames", type=frames, help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
     sf.add_argument("--force", action="store_true", help="redo frames that already have a surface")
     sf.add_argument("--quiet", action="store_true", help="no progress bar")
 
     pl = sub.add_parser("plot", help="draw a run's bubble counts, gas budget, head, liquid level and bubble sizes")
-    pl.add_argument("run_dir", help="a run directory written by `froth run`")
-    pl.add_argument("--times", help="times [s] of the bubble-size distributions, comma separated (default: four over the run)")
+    pl.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
+    pl.add_argument("--times", type=_times, help=f"times [s] of the bubble-size distributions, comma separated, at most {MAX_TIMES} "
+                    "(default: four over the run)")
 
     rd = sub.add_parser("render", help="render a run's frames with Mitsuba 3, in layers: liquid, bubbles, glass, composite")
-    rd.add_argument("run_dir", help="a run directory written by `froth run`")
+    rd.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
     rd.add_argument("--look", choices=["ale", "stout", "champagne", "water"], help="materials (default: the scene's render.look)")
-    rd.add_argument("--layers", help="comma separated, of liquid,bubbles,glass,composite (default: all four)")
+    rd.add_argument("--layers", type=_text("layers, comma separated"), help="comma separated, of liquid,bubbles,glass,composite (default: all four)")
     rd.add_argument("--preview", action="store_true", help="fast: a small image (320 px) and 12 samples per pixel")
-    rd.add_argument("--frames", help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
-    rd.add_argument("--camera", help="a camera of the scene's [[render.camera]] (default: its first, else a side view)")
-    rd.add_argument("--size", help="N: pixels of the image's longer side (default 960; preview 320), or WxH")
-    rd.add_argument("--spp", type=_positive_int, help="samples per pixel (default 128; preview 12)")
+    rd.add_argument("--frames", type=frames, help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
+    rd.add_argument("--camera", type=_text("a camera name"), help="a camera of the scene's [[render.camera]] (default: its first, else a side view)")
+    rd.add_argument("--size", type=_text("N or WxH pixels"), help="N: pixels of the image's longer side (default 960; preview 320), or WxH; 16 to 8192")
+    rd.add_argument("--spp", type=_whole(1, 65536, "samples per pixel"), help="samples per pixel (default 128; preview 12), 1 to 65536")
     rd.add_argument("--force", action="store_true", help="render frames that already have images")
-    rd.add_argument("--out", help="write the layers under this directory (default: RUN_DIR/render, with --camera RUN_DIR/render-NAME)")
+    rd.add_argument("--out", type=path, help="write the layers under this directory (default: RUN_DIR/render, with --camera RUN_DIR/render-NAME)")
     rd.add_argument("--quiet", action="store_true", help="no progress bar")
 
+    from froth.video import MAX_FPS, MIN_FPS
+
     vd = sub.add_parser("video", help="an MP4 of a run's rendered frames, at the scene's frame rate")
-    vd.add_argument("run_dir", help="a run directory rendered by `froth render`")
+    vd.add_argument("run_dir", type=path, help="a run directory rendered by `froth render`")
     vd.add_argument("--layer", default="composite", help="which layer's frames (default: composite)")
-    vd.add_argument("--camera", help="the frames rendered with `froth render --camera NAME` (default: those without --camera)")
-    vd.add_argument("--render-dir", help="the frames of `froth render --out DIR` (default: RUN_DIR/render)")
-    vd.add_argument("--out", help="the MP4 file (default: RUN_DIR/LAYER.mp4)")
-    vd.add_argument("--fps", type=_positive_float, help="frame rate (default: the scene's simulation.fps)")
+    vd.add_argument("--camera", type=_text("a camera name"), help="the frames rendered with `froth render --camera NAME` (default: those without --camera)")
+    vd.add_argument("--render-dir", type=path, help="the frames of `froth render --out DIR` (default: RUN_DIR/render)")
+    vd.add_argument("--out", type=path, help="the MP4 file (default: RUN_DIR/LAYER.mp4)")
+    vd.add_argument("--fps", type=_number(MIN_FPS, MAX_FPS, "frames per second", low_open=False),
+                    help=f"frame rate, {MIN_FPS:g} to {MAX_FPS:g} (default: the scene's simulation.fps)")
 
     c = sub.add_parser("check", help="check a scene file and print every problem")
-    c.add_argument("scene")
+    c.add_argument("scene", type=_text("a scene name or file"))
     c.add_argument("--preview", action="store_true")
     c.add_argument("--set", dest="sets", type=_kv, action="append", default=[], metavar="KEY=VALUE")
 
+    v = sub.add_parser("verify", help="check a run directory: every frame, index and statistics row; list what is missing or damaged")
+    v.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
+
     b = sub.add_parser("bench", help="particle-steps per second, froth beside SPlisHSPlasH")
-    b.add_argument("--sizes", default="25000,50000,100000,200000", help="fluid particle counts, comma separated")
-    b.add_argument("--sim-time", type=_positive_float, default=0.1, help="simulated time per run [s]")
-    b.add_argument("--threads", type=_positive_int, default=2)
-    b.add_argument("--repeats", type=_positive_int, default=1, help="alternating repeats per size")
+    b.add_argument("--sizes", type=_sizes, default="25000,50000,100000,200000",
+                   help=f"fluid particle counts, comma separated, each {MIN_SIZE} to {MAX_SIZE}")
+    b.add_argument("--sim-time", type=_number(0.0, 60.0, "seconds"), default=0.1, help="simulated time per run [s], (0, 60]")
+    b.add_argument("--threads", type=threads, default=2, help=f"worker threads (0 = all cores, at most {MAX_THREADS})")
+    b.add_argument("--repeats", type=_whole(1, 100, "repeats"), default=1, help="alternating repeats per size, 1 to 100")
     b.add_argument("--no-peer", action="store_true", help="do not run SPlisHSPlasH")
-    b.add_argument("--json", help="also write the results to this JSON file")
-    b.add_argument("--scene", help="instead: profile this scene (name or file), stage by stage, no frames written")
+    b.add_argument("--json", type=path, help="also write the results to this JSON file")
+    b.add_argument("--scene", type=_text("a scene name or file"), help="instead: profile this scene (name or file), stage by stage, no frames written")
     b.add_argument("--preview", action="store_true", help="with --scene: the preview resolution")
-    b.add_argument("--until", type=_positive_float, help="with --scene: simulate until this time [s]")
-    b.add_argument("--every", type=_positive_float, default=0.5, help="with --scene: report every this many simulated seconds")
+    b.add_argument("--until", type=seconds, help="with --scene: simulate until this time [s]")
+    b.add_argument("--every", type=seconds, default=0.5, help="with --scene: report every this many simulated seconds")
     return p
 
 
+def _os_message(e: OSError) -> str:
+    """An OSError in one line, naming the file."""
+    if e.filename is not None and e.strerror:
+        return f"{e.filename}: {e.strerror}"
+    return str(e).splitlines()[0] if str(e) else type(e).__name__
+
+
+def _safe_streams() -> None:
+    # A path given as bytes that are not UTF-8 comes in with surrogate escapes; echoing it back
+    # must not fail after the work is done.
+    for stream in (sys.stdout, sys.stderr):
+        if isinstance(stream, io.TextIOWrapper) and stream.errors == "strict":
+            try:
+                stream.reconfigure(errors="backslashreplace")
+            except (ValueError, io.UnsupportedOperation):
+                pass
+
+
 def main(argv: list[str] | None = None) -> int:
+    _safe_streams()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    for i, a in enumerate(argv):
+        if "\x00" in a:  # only possible in-process: no command line can hold one
+            print(f"froth: argument {i + 1} ({a!r}) holds a NUL character; no file or value can", file=sys.stderr)
+            return EXIT_SCENE
     args = parser().parse_args(argv)
     from froth import _froth
     from froth.frames import RunDirError
+    from froth.scenes_index import UnknownSceneError
 
     try:
         if args.command == "scenes":
@@ -124,6 +225,17 @@ def main(argv: list[str] | None = None) -> int:
             path = scene_path(args.scene)
             sc = _froth.load_scene(str(path), args.sets, args.preview)
             print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s)")
+            return 0
+        if args.command == "verify":
+            from froth.verify import verify
+
+            problems = verify(args.run_dir)
+            for line in problems:
+                print(line)
+            if problems:
+                print(f"froth: {args.run_dir}: {len(problems)} problem{'s' if len(problems) > 1 else ''}", file=sys.stderr)
+                return EXIT_SCENE
+            print(f"{args.run_dir}: ok")
             return 0
         if args.command == "surface":
             from froth.surface import surfaces
@@ -150,24 +262,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "plot":
             from froth.plot import plot
 
-            times = None
-            if args.times:
-                try:
-                    times = [float(x) for x in args.times.split(",") if x.strip()]
-                except ValueError:
-                    print(f"froth: --times '{args.times}': not a list of numbers of seconds", file=sys.stderr)
-                    return EXIT_SCENE
-            for p in plot(args.run_dir, times):
+            for p in plot(args.run_dir, args.times):
                 print(p)
             return 0
         if args.command == "run":
-            from froth.run import run
-
-            res = run(args.scene, out=args.out, preview=args.preview, until=args.until, threads=args.threads,
-                      seed=args.seed, sets=args.sets, progress=not args.quiet)
-            state = "interrupted" if res.interrupted else "done"
-            print(f"froth: {state}: {res.frames_written} frames, {res.steps} steps in {res.wall_s:.1f} s -> {res.out_dir}")
-            return 130 if res.interrupted else 0
+            return _run(args)
         if args.command == "bench":
             from froth.bench import main as bench_main
 
@@ -178,19 +277,50 @@ def main(argv: list[str] | None = None) -> int:
     except RunDirError as e:  # a run directory that cannot be read: the message says why
         print(f"froth: {e}", file=sys.stderr)
         return EXIT_SCENE
-    except FileNotFoundError as e:
+    except UnknownSceneError as e:
         print(f"froth: {e}", file=sys.stderr)
         return EXIT_SCENE
     except _froth.SimulationError as e:
         print(f"froth: {e}", file=sys.stderr)
         return EXIT_SIM
     except OSError as e:
-        print(f"froth: {e}", file=sys.stderr)
+        print(f"froth: {_os_message(e)}", file=sys.stderr)
         return EXIT_IO
     except KeyboardInterrupt:
         print("froth: interrupted", file=sys.stderr)
         return 130
     return 0
+
+
+def _run(args) -> int:
+    """`froth run`; when it stops while writing a frame (a full disk, a second Ctrl-C), the run
+    directory keeps only whole frames, as stats.csv lists them."""
+    from froth import _froth
+    from froth.frames import default_run_dir, keep_whole_frames
+    from froth.run import run
+    from froth.scenes_index import scene_path
+
+    out = args.out
+    if out is None:
+        path = scene_path(args.scene)
+        sc = _froth.load_scene(str(path), args.sets, args.preview)
+        out = default_run_dir(sc.name, path.stem, args.preview)
+    try:
+        res = run(args.scene, out=out, preview=args.preview, until=args.until, threads=args.threads,
+                  seed=args.seed, sets=args.sets, progress=not args.quiet)
+    except (OSError, KeyboardInterrupt) as e:
+        print(f"froth: {_os_message(e)}" if isinstance(e, OSError) else "froth: interrupted", file=sys.stderr)
+        if Path(out).is_dir():
+            try:
+                note = keep_whole_frames(Path(out))
+            except OSError as e2:
+                note = f"{out}: could not set the run directory right ({_os_message(e2)}); `froth verify {out}` lists what is wrong"
+            if note:
+                print(f"froth: {note}", file=sys.stderr)
+        return EXIT_IO if isinstance(e, OSError) else 130
+    state = "interrupted" if res.interrupted else "done"
+    print(f"froth: {state}: {res.frames_written} frames, {res.steps} steps in {res.wall_s:.1f} s -> {res.out_dir}")
+    return 130 if res.interrupted else 0
 
 
 if __name__ == "__main__":

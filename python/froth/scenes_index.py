@@ -8,6 +8,10 @@ from pathlib import Path
 SCENES_DIR = Path(__file__).parent / "scenes"
 
 
+class UnknownSceneError(FileNotFoundError):
+    """A scene reference that is neither a file nor a shipped scene's name."""
+
+
 def shipped_scenes() -> dict[str, str]:
     """Shipped scene names and their one-line descriptions."""
     out = {}
@@ -30,4 +34,4 @@ def scene_path(ref: str) -> Path:
     if cand.exists():
         return cand
     names = ", ".join(shipped_scenes())
-    raise FileNotFoundError(f"'{ref}' is neither a scene file nor a shipped scene; shipped: {names}")
+    raise UnknownSceneError(f"'{ref}' is neither a scene file nor a shipped scene; shipped: {names}")
