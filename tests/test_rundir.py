@@ -270,3 +270,110 @@ def test_damaged_frame_reported_through_the_real_command_line(copy_run):
     damage(run / "liquid_00002.ply", garbage_body)
     rc, _, err = froth_cmd("plot", run)
     assert_named(rc, err, "liquid_00002.ply", "not finite")
+
+
+# ---------------------------------------------------------------------------------------------
+# A new run in an old run directory; the default run directory's name
+
+
+EARLIER = [  # every kind of file froth derives from a run, by its name
+    "surface_00000.ply", "surface_00007.ply", "render/settings.json", "render/composite/00000.png",
+    "render/liquid/00001.png", "render/liquid/.00002.partial.png", "render-top/settings.json",
+    "render-top/glass/00000.png", "plots/summary.png", "plots/head.png", "plots/.gas_budget.png.partial",
+    "composite.mp4", "bubbles-top.mp4", ".composite.partial.mp4", ".liquid_00009.ply.partial",
+    "liquid_00009.ply", "bubbles_00009.vtu", "checkpoints/00001.ckpt", "checkpoints/deep/x",
+]
+USERS = [  # files froth did not write: never removed
+    "notes.txt", "render/my notes.txt", "plots/mine.png", "holiday.mp4", "surface_final.ply",
+    "render-top/glass/sketch.jpg", "liquid_final.ply",
+]
+
+
+def test_rerun_removes_every_output_of_the_earlier_run_and_only_those(copy_run):
+    run = copy_run()
+    for name in EARLIER + USERS:
+        (run / name).parent.mkdir(parents=True, exist_ok=True)
+        (run / name).write_bytes(b"old")
+    scene = run.parent / "tiny.toml"
+    scene.write_text((run / "scene.toml").read_text())
+    rc, out, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
+    assert rc == 0, err
+    for name in EARLIER:
+        assert not (run / name).exists(), name
+    for name in USERS:
+        assert (run / name).read_bytes() == b"old", name
+    assert not (run / "checkpoints").exists() and not (run / "render-top" / "settings.json").exists()
+    assert not (run / "render" / "composite").exists(), "an emptied layer folder goes"
+    assert "removed the outputs of an earlier run (17 frame files, 2 surfaces, 6 renders, 3 plots, 2 videos, " \
+           "2 unfinished writes, checkpoints/)" in err, err
+    # The new run's frames are all there is: 2 frames of 0.05 s.
+    assert sorted(p.name for p in run.glob("liquid_*.ply")) == ["liquid_00000.ply", "liquid_00001.ply", "liquid_final.ply"]
+    rc, _, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
+    assert rc == 0 and "removed the outputs of an earlier run (11 frame files)" in err, err
+    fresh = run.parent / "fresh"
+    rc, _, err = froth_main("run", scene, "--out", fresh, "--until", "0.05", "--quiet")
+    assert rc == 0 and "removed" not in err, err
+
+
+def test_checkpoints_folder_is_left_where_no_earlier_run_was(tmp_path):
+    """`checkpoints/` goes only from a directory that held a run (its scene.toml): --out may
+    name any folder, one with a checkpoints/ of something else."""
+    from conftest import TINY_RUN
+
+    scene = tmp_path / "tiny.toml"
+    scene.write_text(TINY_RUN)
+    d = tmp_path / "mine"
+    (d / "checkpoints").mkdir(parents=True)
+    (d / "checkpoints" / "model.pt").write_bytes(b"weights")
+    rc, _, err = froth_main("run", scene, "--out", d, "--until", "0.05", "--quiet")
+    assert rc == 0, err
+    assert (d / "checkpoints" / "model.pt").read_bytes() == b"weights"
+
+
+NAMES = [
+    ("../../x", "x"),
+    ("/tmp/escape-abs", "tmp_escape-abs"),
+    ("..", "named-file"),
+    ("a/../../b", "a_.._.._b"),
+    ("a\\u0000b\\u0007c\\nd", "a_b_c_d"),
+    ("bière pression", "bière_pression"),
+    ("   ", "named-file"),
+    ("x" * 300, "x" * 100),
+    ("tiny", "tiny"),
+]
+
+
+@pytest.mark.parametrize("name,folder", NAMES, ids=[n[:20] for n, _ in NAMES])
+def test_scene_name_makes_one_safe_folder_under_out(tmp_path, monkeypatch, name, folder):
+    from conftest import TINY_RUN
+
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    scene = tmp_path / "named-file.toml"
+    scene.write_text(TINY_RUN.replace('name = "tiny"', f'name = "{name}"'))
+    rc, out, err = froth_main("run", scene, "--until", "0.05", "--quiet", "--preview")
+    assert rc == 0, err
+    assert sorted(p.name for p in work.iterdir()) == ["out"]
+    assert sorted(p.name for p in (work / "out").iterdir()) == [folder + "-preview"]
+    assert (work / "out" / (folder + "-preview") / "liquid_00001.ply").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["named-file.toml", "work"], "nothing outside out/"
+    if folder != name:
+        assert "is not a folder name; its run directory is out/" in err, err
+
+
+def test_empty_out_is_refused_and_an_explicit_out_may_be_anywhere(tmp_path, monkeypatch):
+    from conftest import TINY_RUN
+    from froth.frames import RunDirError
+    from froth.run import run
+
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    scene = tmp_path / "t.toml"
+    scene.write_text(TINY_RUN)
+    with pytest.raises(RunDirError, match="--out ''"):
+        run(str(scene), out="", until=0.05, progress=False)
+    assert not list(work.iterdir())
+    rc, _, err = froth_main("run", scene, "--out", "../elsewhere", "--until", "0.05", "--quiet")
+    assert rc == 0 and (tmp_path / "elsewhere" / "liquid_00001.ply").is_file(), err

@@ -343,7 +343,7 @@ def prepare_run_dir(out: str | os.PathLike | None, name: str, fallback: str, pre
     checkpoints = run_dir / "checkpoints"
     earlier = (run_dir / "scene.toml").is_file() and checkpoints.is_dir() and not checkpoints.is_symlink()
     kinds = []
-    for what, test in [("frames", lambda p: FRAME_RE.fullmatch(p.name) or p.name in RUN_FILES),
+    for what, test in [("frame files", lambda p: FRAME_RE.fullmatch(p.name) or p.name in RUN_FILES),
                        ("surfaces", lambda p: SURFACE_RE.fullmatch(p.name)),
                        ("renders", lambda p: p.parent != run_dir and p.parent.name != "plots"),
                        ("plots", lambda p: p.parent.name == "plots" and p.parent.parent == run_dir),

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from froth import _froth
+from froth.frames import prepare_run_dir
 from froth.scenes_index import scene_path
 
 STATS_COLUMNS = [
@@ -131,15 +132,8 @@ def run(
     if until is not None:
         overrides.append(("simulation.end_time", repr(float(until))))
     sc = _froth.load_scene(str(path), overrides, preview)
-    name = sc.name or path.stem
-    out_dir = Path(out) if out is not None else Path("out") / (name + ("-preview" if preview else ""))
-    out_dir.mkdir(parents=True, exist_ok=True)
-    # A new run replaces the frames of an earlier run in the same directory (and only froth's
-    # own files), so no stale frame from a longer earlier run is left behind.
-    stale = [*out_dir.glob("liquid_*.ply"), *out_dir.glob("liquid_*.vtu"), *out_dir.glob("bubbles_*.ply"), *out_dir.glob("bubbles_*.vtu")]
-    for old in [*stale, out_dir / "liquid.pvd", out_dir / "bubbles.pvd", out_dir / "stats.csv"]:
-        if old.is_file():
-            old.unlink()
+    # The run directory, emptied of everything froth derived from an earlier run in it.
+    out_dir = prepare_run_dir(out, sc.name, path.stem, preview)
     write_text_atomic(out_dir / "scene.toml", sc.to_toml())
     world = _froth.World(sc, threads, seed)
     formats = sc.formats
