@@ -186,6 +186,8 @@ def _os_message(e: OSError) -> str:
     """An OSError in one line, naming the file."""
     if e.filename is not None and e.strerror:
         return f"{e.filename}: {e.strerror}"
+    if e.strerror:  # OSError(errno, message): froth's own, the message names the file
+        return e.strerror
     return str(e).splitlines()[0] if str(e) else type(e).__name__
 
 

@@ -346,6 +346,13 @@ def _to_png(mi, img, path: Path) -> None:
     write_atomic(path, buf.getvalue())
 
 
+def _write_temporary(path: Path, data: bytes) -> None:
+    try:
+        path.write_bytes(data)
+    except OSError as e:
+        raise OSError(e.errno, f"cannot write {path} (a temporary file of the render): {e.strerror or e}") from None
+
+
 def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_set=None, segments: int = 160) -> FrameData:
     """Frame `k` at `time` ready to render: its surface (pulled out of the solids), bubbles
     (classified against that surface) and solid meshes, written under `tmp`. `solid_set`:
@@ -371,13 +378,13 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
         # overlapping dielectrics confuse which medium a ray is in).
         surface = tmp / f"liquid_at_walls_{k:05d}.ply"
         solid_set = solid_set or scene.solids()
-        surface.write_bytes(mesh_ply_bytes(solid_set.push_out(v, time, WALL_GAP), t, n))
+        _write_temporary(surface, mesh_ply_bytes(solid_set.push_out(v, time, WALL_GAP), t, n))
     solids = []
     floor = math.inf
     for i, (name, kind, v, t) in enumerate(meshes):
         p = tmp / f"solid{i}_{k:05d}.ply"
         # No normals: Mitsuba smooths them per vertex, within each profile edge's rings.
-        p.write_bytes(mesh_ply_bytes(v, t))
+        _write_temporary(p, mesh_ply_bytes(v, t))
         solids.append((name, kind, p))
         floor = min(floor, float(v[:, 2].min()))
     if not math.isfinite(floor):
@@ -449,6 +456,8 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
             (out_dir / l).mkdir(exist_ok=True)
     except FileExistsError as e:
         raise OSError(f"cannot make {e.filename or out_dir}: a file of that name is in the way") from None
+    except OSError as e:
+        raise OSError(e.errno, f"cannot make {e.filename or out_dir}: {e.strerror or e}") from None
     stamp = out_dir / "settings.json"
     old = None
     if stamp.exists():
