@@ -78,7 +78,7 @@ BAD = [
     (["video", "RUN", "--out", ""], ["--out", "empty"]),
     (["video", "RUN", "--render-dir", ""], ["--render-dir", "empty"]),
     (["video", "RUN", "--camera", ""], ["--camera", "empty"]),
-    (["video", "RUN", "--camera", "../.."], ["--camera '../..'", "not a camera name"]),
+    (["video", "RUN", "--camera", "../.."], ["render-camera/composite: no rendered frames"]),
     (["video", "RUN", "--layer", ""], ["--layer ''", "allowed: liquid"]),
     # verify
     (["verify", ""], ["run_dir", "empty"]),

@@ -377,3 +377,21 @@ def test_empty_out_is_refused_and_an_explicit_out_may_be_anywhere(tmp_path, monk
     assert not list(work.iterdir())
     rc, _, err = froth_main("run", scene, "--out", "../elsewhere", "--until", "0.05", "--quiet")
     assert rc == 0 and (tmp_path / "elsewhere" / "liquid_00001.ply").is_file(), err
+
+
+def test_camera_named_like_a_path_renders_inside_the_run_directory(tmp_path):
+    """A scene's camera named `../../up` rendered into RUN_DIR/render-../../up, above the run
+    directory; its folder is now `render-up/`, and its video `liquid-up.mp4`."""
+    from conftest import TINY_RUN
+
+    scene = tmp_path / "cam.toml"
+    scene.write_text(TINY_RUN + '[[render.camera]]\nname = "../../up"\nposition = [0.05, -0.4, 0.1]\ntarget = [0.05, 0.05, 0.05]\n')
+    run = tmp_path / "a" / "b" / "run"
+    rc, _, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
+    assert rc == 0, err
+    rc, out, err = froth_main("render", run, "--camera", "../../up", "--size", "16", "--spp", "1", "--layers", "liquid", "--quiet")
+    assert rc == 0, err
+    assert sorted(p.name for p in (run / "render-up" / "liquid").iterdir()) == ["00000.png", "00001.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "cam.toml"] and sorted(p.name for p in (tmp_path / "a").iterdir()) == ["b"]
+    rc, out, err = froth_main("video", run, "--camera", "../../up", "--layer", "liquid")
+    assert rc == 0 and (run / "liquid-up.mp4").is_file(), err

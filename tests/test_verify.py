@@ -196,3 +196,27 @@ def test_checks_are_a_list_of_functions_of_a_run_dir(check, tiny_run):
 
     assert getattr(v, check) in v.CHECKS
     assert getattr(v, check)(v.RunDir(tiny_run)) == []
+
+
+def test_a_folder_that_holds_no_run_is_one_line_at_once(tmp_path):
+    """`froth verify /` walked the whole file system looking for unfinished writes."""
+    import time
+
+    deep = tmp_path / "home"
+    d = deep
+    for i in range(200):
+        d = d / f"d{i}"
+    d.mkdir(parents=True)
+    (d / ".x.partial").write_bytes(b"")
+    t0 = time.perf_counter()
+    assert verify(deep) == (2, [f"{deep}: not a froth run directory (no scene.toml, stats.csv or frames)"])
+    rc, lines = verify("/")
+    assert rc == 2 and lines == ["/: not a froth run directory (no scene.toml, stats.csv or frames)"]
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_unfinished_writes_in_folders_of_the_user_are_theirs(copy_run):
+    run = copy_run()
+    (run / "mine").mkdir()
+    (run / "mine" / ".draft.partial").write_bytes(b"")
+    assert verify(run) == (0, [f"{run}: ok"])

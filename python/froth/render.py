@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, frame_numbers, positions, read_ply, run_scene, write_atomic
+from froth.frames import RunDirError, dir_name, frame_numbers, positions, read_ply, run_scene, write_atomic
 from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
 LAYERS = ("liquid", "bubbles", "glass", "composite")
@@ -408,8 +408,14 @@ class Settings:
 
 def render_dir(run_dir: Path, camera: str | None) -> Path:
     """Where a camera's layers go: `render/` for the default camera (no --camera), else
-    `render-NAME/`."""
-    return run_dir / ("render" if not camera else f"render-{camera}")
+    `render-NAME/`, NAME the camera's name as one safe folder name (`froth.frames.dir_name`: a
+    camera named `../x` renders into `render-x/`, inside the run directory)."""
+    return run_dir / ("render" if not camera else f"render-{camera_name(camera)}")
+
+
+def camera_name(camera: str) -> str:
+    """A camera's name as part of a file or folder name."""
+    return dir_name(camera) or "camera"
 
 
 def parse_layers(spec: str | None) -> list[str]:

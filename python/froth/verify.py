@@ -32,7 +32,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Callable
 
-from froth.frames import FRAME_KINDS, PARTIAL_RE, SURFACE_RE, RunDirError, frame_numbers, read_ply, read_scene_toml, read_stats
+from froth.frames import FRAME_KINDS, FRAME_RE, PARTIAL_RE, SURFACE_RE, RunDirError, frame_numbers, read_ply, read_scene_toml, read_stats
 
 GAS_TOLERANCE = 1e-9  # relative, as README promises
 _VTK_SIZES = {"Int8": 1, "UInt8": 1, "Int16": 2, "UInt16": 2, "Int32": 4, "UInt32": 4, "Int64": 8, "UInt64": 8,
@@ -366,12 +366,18 @@ def check_surfaces(run: RunDir) -> list[str]:
 
 
 def check_partials(run: RunDir) -> list[str]:
+    """Temporary files where froth writes: the run directory and its render*/, plots/ and
+    checkpoints/ folders (not folders of the user's)."""
     out = []
-    for root, dirs, files in os.walk(run.path):
-        dirs.sort()
-        for f in sorted(files):
-            if PARTIAL_RE.fullmatch(f):
-                out.append(f"{Path(root) / f}: the temporary file of an unfinished write (a run or command stopped while writing it)")
+    places = [run.path] + sorted(d for d in run.path.iterdir() if d.is_dir() and not d.is_symlink() and
+                                 (d.name in ("render", "plots", "checkpoints") or d.name.startswith("render-")))
+    for place in places:
+        walk = os.walk(place) if place != run.path else [(str(place), [], [p.name for p in place.iterdir()])]
+        for root, dirs, files in walk:
+            dirs.sort()
+            for f in sorted(files):
+                if PARTIAL_RE.fullmatch(f) and (Path(root) / f).is_file():
+                    out.append(f"{Path(root) / f}: the temporary file of an unfinished write (a run or command stopped while writing it)")
     return out
 
 
@@ -391,5 +397,8 @@ def verify(run_dir: str | os.PathLike) -> list[str]:
     path = Path(run_dir)
     if not path.is_dir():
         raise RunDirError(f"{run_dir}: no such run directory")
+    names = {p.name for p in path.iterdir()}
+    if not ({"scene.toml", "stats.csv", "liquid.pvd"} & names or any(FRAME_RE.fullmatch(n) for n in names)):
+        return [f"{run_dir}: not a froth run directory (no scene.toml, stats.csv or frames)"]
     run = RunDir(path)
     return [p for check in CHECKS for p in check(run)]

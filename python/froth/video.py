@@ -45,15 +45,13 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
     left behind."""
     import imageio_ffmpeg
 
-    from froth.render import LAYERS, render_dir
+    from froth.render import LAYERS, camera_name, render_dir
 
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
         raise RunDirError(f"{run_dir}: no such run directory")
     if layer not in LAYERS:
         raise RunDirError(f"--layer '{layer}': allowed: {', '.join(LAYERS)}")
-    if camera is not None and (not camera or "/" in camera or camera in (".", "..")):
-        raise RunDirError(f"--camera {camera!r}: not a camera name (a name of the scene's [[render.camera]])")
     src = (Path(render_dir_) if render_dir_ else render_dir(run_dir, camera)) / layer
     frames = sorted(p for p in src.glob("[0-9]*.png") if p.stem.isdigit()) if src.is_dir() else []
     if not frames:
@@ -64,7 +62,7 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
     size = _frame(frames[0]).size
     # yuv420p needs even sizes: an odd image gets one more row or column of background.
     even = (size[0] + size[0] % 2, size[1] + size[1] % 2)
-    out = Path(out) if out else run_dir / (f"{layer}-{camera}.mp4" if camera else f"{layer}.mp4")
+    out = Path(out) if out else run_dir / (f"{layer}-{camera_name(camera)}.mp4" if camera else f"{layer}.mp4")
     if not out.name or out.is_dir():
         raise RunDirError(f"--out {str(out)!r}: a directory; give the video file's path (e.g. {out / 'composite.mp4'})")
     if not out.parent.is_dir():
