@@ -126,7 +126,8 @@ def read_ply(path: Path, columns: dict[str, str] | None = None) -> dict:
             bad = ~np.isfinite(v)
             if bad.any():
                 i = int(np.argmax(bad))
-                raise RunDirError(f"{path}: {name}: not finite ({v[i]}) at vertex {i}, and {int(bad.sum()) - 1} more")
+                more = int(bad.sum()) - 1
+                raise RunDirError(f"{path}: {name}: not finite ({v[i]}) at vertex {i}" + (f" and {more} more" if more else ""))
     if "radius" in columns and len(cols["radius"]) and not (cols["radius"] > 0).all():
         i = int(np.argmin(cols["radius"]))
         raise RunDirError(f"{path}: radius: {float(cols['radius'][i]):.6g} m at vertex {i}; bubble radii are positive")
