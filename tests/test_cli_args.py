@@ -141,3 +141,36 @@ def test_bench_report_interval_shorter_than_a_step_reports_every_step(scene_file
     assert abs(rows[-1]["time"] - 0.003) < 1e-12
     assert [r["steps"] for r in rows] == list(range(1, len(rows) + 1))
     assert 3 <= len(rows) <= 30, len(rows)
+
+
+def test_names_of_bytes_that_are_not_utf8_are_refused_where_the_engine_reads_them(tiny_run, tmp_path):
+    """A file name of bytes that are not UTF-8 reaches Python as surrogate escapes, which the
+    engine's bindings could not take (UnicodeEncodeError); `surface` and `plot`, which read in
+    Python, take such a run directory."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    odd = tmp_path / os.fsdecode(b"run-\xff")
+    shutil.copytree(tiny_run, odd)
+    scene = tmp_path / os.fsdecode(b"s\xfe.toml")
+    scene.write_text(TINY_RUN)
+    cases = [
+        (["verify", odd], 2, "the run's scene"),
+        (["render", odd, "--size", "16", "--spp", "1", "--quiet"], 2, "not UTF-8"),
+        (["video", odd], 2, "no rendered frames"),
+        (["check", scene], 2, "scene"),
+        (["run", scene, "--out", tmp_path / "r"], 2, "not UTF-8"),
+        (["run", tmp_path / "tiny.toml", "--out", tmp_path / os.fsdecode(b"r\xff")], 2, "--out"),
+        (["check", tmp_path / "tiny.toml", "--set", os.fsdecode(b"liquid.particle_radius=\xff")], 2, "--set"),
+        (["surface", odd, "--quiet"], 0, ""),
+        (["plot", odd, "--times", "0.1"], 0, ""),  # its title is the folder's name
+    ]
+    (tmp_path / "tiny.toml").write_text(TINY_RUN)
+    for args, code, words in cases:
+        rc, out, err = froth_main(*args)
+        assert rc == code and words in out + err and "Traceback" not in err, (args, rc, out, err)
+    # The same through a real command line, which gives Python the bytes.
+    p = subprocess.run([sys.executable, "-m", "froth.cli", "verify", os.fsencode(odd)], capture_output=True)
+    assert p.returncode == 2 and b"not UTF-8" in p.stdout and b"Traceback" not in p.stderr, p

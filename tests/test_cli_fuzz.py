@@ -123,9 +123,12 @@ def place(tmp_path_factory, tiny_run):
         root / "tiny.toml",  # a file, not a directory
         root / "missing",
         root / "ünïcödé ☃",
+        root / os.fsdecode(b"not-utf8-\xff"),  # a name of bytes that are not UTF-8, as a command line brings it
     ]
     (root / "empty-dir").mkdir()
     (root / "ünïcödé ☃").mkdir()
+    shutil.copytree(valid, root / os.fsdecode(b"not-utf8-\xff"))
+    (root / os.fsdecode(b"not-utf8-\xff.toml")).write_text(TINY_RUN)
     # Scene files: the tiny one and garbage ones.
     scenes = {"garbage.toml": rng.bytes(300), "empty.toml": b"", "nul.toml": b"name = \"a\x00b\"\n",
               "latin1.toml": "name = 'bière'\n".encode("latin-1"), "deep.toml": b"[" * 5000,
@@ -134,10 +137,11 @@ def place(tmp_path_factory, tiny_run):
     for name, data in scenes.items():
         (root / name).write_bytes(data)
     (root / "a-folder.toml").mkdir()
-    pl.scenes = [root / "tiny.toml", *(root / n for n in scenes), root / "a-folder.toml", root / "missing.toml"]
+    pl.scenes = [root / "tiny.toml", *(root / n for n in scenes), root / "a-folder.toml", root / "missing.toml",
+                 root / os.fsdecode(b"not-utf8-\xff.toml")]
     # Where outputs may go: new folders, a regular file, below a regular file.
     pl.outputs = [root / "outs" / "a", root / "outs" / "b.mp4", root / "tiny.toml", root / "tiny.toml" / "below",
-                  root / "empty-dir", root / "outs" / "ü ☃"]
+                  root / "empty-dir", root / "outs" / "ü ☃", root / "outs" / os.fsdecode(b"\xfe\xff")]
     pl.cwd = root / "cwd"
     pl.cwd.mkdir()
     return pl
@@ -149,10 +153,14 @@ def place(tmp_path_factory, tiny_run):
 
 WEIRD = ["", " ", "-", "--", "-1", "0", "1", "nan", "NaN", "inf", "-inf", "+inf", "1e308", "1e-308", "4e-324",
          "99999999999999999999999", "-99999999999999999999999", "18446744073709551616", "1_000", "0x10", "1e",
-         "١٢٣", "½", "∞", "\udcff", "\u202e", "\x7f", "a\nb", "x" * 300, "9" * 5000, ":", "::", ",", "1,", ",1",
+         "١٢٣", "½", "∞", "\udcff", "\u202e", "\x7f", "a\nb", ":", "::", ",", "1,", ",1",
          "0:2", "2:0", "0:2:0", "-1:-5", "0:99999999999999999999", "64x64", "64x", "x64", "16x16x16", "0x0",
          "../..", "/", ".", "~", "$HOME", "%s", "{}", "\\", "\x00"]
-text = st.one_of(st.sampled_from(WEIRD), st.text(max_size=20), st.text(alphabet="0123456789.:,-+xe", max_size=12))
+# Bytes that are not UTF-8 reach Python as surrogate escapes (U+DC80 to U+DCFF).
+not_utf8 = st.lists(st.one_of(st.characters(), st.integers(0xDC80, 0xDCFF).map(chr)), min_size=1, max_size=8).map("".join)
+# Long ones made on the way, so that a failing example's strategy prints short.
+long = st.sampled_from([300, 5000]).flatmap(lambda n: st.sampled_from(["x" * n, "9" * n, "1," * n]))
+text = st.one_of(st.sampled_from(WEIRD), st.text(max_size=20), st.text(alphabet="0123456789.:,-+xe", max_size=12), not_utf8, long)
 number = st.one_of(st.sampled_from(WEIRD),
                    st.floats(allow_nan=True, allow_infinity=True).map(repr),
                    st.integers(min_value=-(2**70), max_value=2**70).map(str))
@@ -244,8 +252,8 @@ def _valid_spp(s):
 def _valid_sizes(s):
     """Whether `bench --sizes s` would be taken (it would then benchmark for minutes)."""
     items = s.split(",")
-    return 0 < len(items) <= 16 and all(x.strip().isascii() and x.strip().isdigit() and 1000 <= int(x) <= 2_000_000
-                                        for x in items)
+    return 0 < len(items) <= 16 and all(x.strip().isascii() and x.strip().isdigit() and len(x.strip()) <= 7
+                                        and 1000 <= int(x) <= 2_000_000 for x in items)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -202,6 +202,19 @@ def _safe_streams() -> None:
                 pass
 
 
+def _engine_args(args) -> None:
+    """What the engine reads must be UTF-8 (a file name of other bytes comes as surrogate
+    escapes): RunDirError naming the argument, not a UnicodeEncodeError from the bindings."""
+    from froth.frames import engine_text
+
+    if getattr(args, "scene", None) is not None:
+        engine_text(args.scene, "scene")
+    for k, v in getattr(args, "sets", []):
+        engine_text(f"{k}={v}", "--set")
+    if args.command == "run" and args.out is not None:
+        engine_text(args.out, "--out")
+
+
 def main(argv: list[str] | None = None) -> int:
     _safe_streams()
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -215,6 +228,8 @@ def main(argv: list[str] | None = None) -> int:
     from froth.scenes_index import UnknownSceneError
 
     try:
+        if args.command in ("run", "check", "bench"):
+            _engine_args(args)
         if args.command == "scenes":
             from froth.scenes_index import shipped_scenes
 

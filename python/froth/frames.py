@@ -56,6 +56,18 @@ def _read_bytes(path: Path) -> bytes:
         raise RunDirError(f"{path}: cannot be read ({e.strerror or e})") from None
 
 
+def engine_text(value, what: str) -> str:
+    """`value` (a path or a string) as the engine takes it: UTF-8. A file name of bytes that are
+    not UTF-8 (a command line brings them as surrogate escapes) is RunDirError, not a
+    UnicodeEncodeError from the bindings."""
+    text = os.fspath(value) if isinstance(value, os.PathLike) else value
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        raise RunDirError(f"{what} {text!r}: not UTF-8; the engine reads only UTF-8 file names and values") from None
+    return text
+
+
 def read_ply(path: Path, columns: dict[str, str] | None = None) -> dict:
     """The vertex columns (numpy arrays) of a binary little-endian PLY point frame written by
     froth, checked: the header is PLY with one vertex element, the data is exactly as long as
@@ -197,6 +209,7 @@ def run_scene(run_dir: Path):
     from froth import _froth
 
     path = Path(run_dir) / "scene.toml"
+    engine_text(path, "the run's scene")
     d = read_scene_toml(run_dir)
     # `froth run` writes the resolved scene, every table filled in: one without them is not it.
     missing = [t for t in ("simulation", "liquid") if not isinstance(d.get(t), dict)]
@@ -334,6 +347,7 @@ def prepare_run_dir(out: str | os.PathLike | None, name: str, fallback: str, pre
     if out is not None and os.fspath(out) == "":
         raise RunDirError("--out '': an empty path; give a directory, or leave --out out for out/NAME")
     run_dir = Path(out) if out is not None else default_run_dir(name, fallback, preview)
+    engine_text(run_dir, "the run directory")  # the engine writes the frames there
     try:
         run_dir.mkdir(parents=True, exist_ok=True)
     except FileExistsError:

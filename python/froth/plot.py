@@ -157,7 +157,8 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
     fig, axs = plt.subplots(2, 2, figsize=(12, 8), dpi=110)
     for ax, (_, draw) in zip(axs.flat, PANELS):
         draw(ax, st, levels, sizes)
-    fig.suptitle(f"{run_dir.name}")
+    # A folder name of bytes that are not UTF-8 (surrogate escapes) is drawn with U+FFFD for them.
+    fig.suptitle(os.fsencode(run_dir.resolve().name).decode("utf-8", "replace"))
     fig.tight_layout()
     written.append(_save(fig, out_dir / "summary.png"))
     plt.close(fig)

@@ -32,7 +32,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 from typing import Callable
 
-from froth.frames import FRAME_KINDS, FRAME_RE, PARTIAL_RE, SURFACE_RE, RunDirError, frame_numbers, read_ply, read_scene_toml, read_stats
+from froth.frames import FRAME_KINDS, FRAME_RE, PARTIAL_RE, SURFACE_RE, RunDirError, engine_text, frame_numbers, read_ply, read_scene_toml, read_stats
 
 GAS_TOLERANCE = 1e-9  # relative, as README promises
 _VTK_SIZES = {"Int8": 1, "UInt8": 1, "Int16": 2, "UInt16": 2, "Int32": 4, "UInt32": 4, "Int64": 8, "UInt64": 8,
@@ -180,7 +180,9 @@ def check_scene(run: RunDir) -> list[str]:
     if not path.is_file():
         return [f"{path}: a directory, not the run's scene file"]
     try:
-        _froth.load_scene(str(path))
+        _froth.load_scene(engine_text(path, "the run's scene"))
+    except RunDirError as e:
+        return [str(e)]
     except _froth.SceneError as e:
         lines = [l.strip() for l in str(e).splitlines() if l.strip()]
         return [f"{path}: does not load: {'; '.join(lines)[:400]}"]
