@@ -249,3 +249,21 @@ def test_video_below_a_regular_file_is_exit_1(pictured, tmp_path):
     assert_one_line(rc, err, f"cannot write {f / 'v.mp4'}: no folder {f}")
     rc, _, err = froth_main("video", pictured, "--layer", "liquid", "--out", tmp_path)
     assert rc == 2 and f"--out '{tmp_path}': a directory" in err, err
+
+
+def test_an_interrupted_atomic_write_leaves_no_temporary_file(tmp_path, monkeypatch):
+    """Ctrl-C while a surface, plot or image is being written left its `.NAME.partial`."""
+    import os
+
+    from froth.frames import write_atomic
+
+    target = tmp_path / "surface_00000.ply"
+    target.write_bytes(b"old")
+
+    def interrupted(fd):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(os, "fsync", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_atomic(target, b"new")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["surface_00000.ply"] and target.read_bytes() == b"old"

@@ -283,12 +283,14 @@ def write_atomic(path: Path, data: bytes) -> None:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except OSError as e:
+    except BaseException as e:  # a full disk, or Ctrl-C: no temporary file is left behind
         try:
             tmp.unlink()
         except OSError:
             pass
-        raise OSError(e.errno, f"cannot write {path}: {e.strerror or e}") from None
+        if isinstance(e, OSError):
+            raise OSError(e.errno, f"cannot write {path}: {e.strerror or e}") from None
+        raise
 
 
 # ---------------------------------------------------------------------------------------------

@@ -68,7 +68,11 @@ def video(run_dir, layer: str = "composite", camera: str | None = None, out=None
     if not out.parent.is_dir():
         raise OSError(f"cannot write {out}: no folder {out.parent}")
     tmp = out.with_name(f".{out.stem}.partial.mp4")
-    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-f", "rawvideo", "-vcodec", "rawvideo",
+    try:
+        ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError as e:
+        raise OSError(f"cannot write {out}: no ffmpeg ({e})") from None
+    cmd = [ffmpeg, "-y", "-v", "error", "-f", "rawvideo", "-vcodec", "rawvideo",
            "-s", f"{even[0]}x{even[1]}", "-pix_fmt", "rgb24", "-r", str(Fraction(rate).limit_denominator(100_000)),
            "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(CRF), str(tmp)]
     with tempfile.TemporaryFile() as log:
