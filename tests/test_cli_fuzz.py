@@ -6,7 +6,8 @@ or 2 (argparse), never print a traceback, and each takes a bounded time.
 `run` and `bench` are given only invalid values or tiny valid ones (`--until 0.01` on a tiny
 scene), `render` a 16-pixel, 1-sample image, so no example simulates or renders for long.
 
-Default: 2,000 examples, the same every time (derandomized; about 20 s on 2 cores). More, random ones:
+Default: 2,000 examples, the same every time (derandomized; about 20 s on 2 cores). More,
+random ones:
 
     FROTH_FUZZ_EXAMPLES=10000 .venv/bin/python -m pytest -q tests/test_cli_fuzz.py
 
@@ -31,7 +32,8 @@ from hypothesis import strategies as st
 from conftest import TINY_RUN, froth_main
 
 EXAMPLES = int(os.environ.get("FROTH_FUZZ_EXAMPLES", "2000"))
-SECONDS_PER_EXAMPLE = float(os.environ.get("FROTH_FUZZ_SECONDS", "30"))  # a hang ends the example (SIGALRM) instead of the test run
+# A hang ends its example (SIGALRM), not the whole test run.
+SECONDS_PER_EXAMPLE = float(os.environ.get("FROTH_FUZZ_SECONDS", "30"))
 
 
 class Hang(BaseException):
