@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from froth import _froth
+from froth.frames import PARTIAL_RE, prepare_run_dir
 from froth.scenes_index import scene_path
 
 # With output.checkpoint_every = 0: a checkpoint whenever this much wall time has passed.
@@ -134,16 +135,8 @@ def run(
     if until is not None:
         overrides.append(("simulation.end_time", repr(float(until))))
     sc = _froth.load_scene(str(path), overrides, preview)
-    name = sc.name or path.stem
-    out_dir = Path(out) if out is not None else Path("out") / (name + ("-preview" if preview else ""))
-    out_dir.mkdir(parents=True, exist_ok=True)
-    # A new run replaces the frames of an earlier run in the same directory (and only froth's
-    # own files), so no stale frame from a longer earlier run is left behind.
-    stale = [*out_dir.glob("liquid_*.ply"), *out_dir.glob("liquid_*.vtu"), *out_dir.glob("bubbles_*.ply"), *out_dir.glob("bubbles_*.vtu"),
-             *(out_dir / "checkpoints").glob("frame_*.ckpt")]
-    for old in [*stale, out_dir / "liquid.pvd", out_dir / "bubbles.pvd", out_dir / "stats.csv"]:
-        if old.is_file():
-            old.unlink()
+    # The run directory, emptied of everything froth derived from an earlier run in it.
+    out_dir = prepare_run_dir(out, sc.name, path.stem, preview)
     write_text_atomic(out_dir / "scene.toml", sc.to_toml())
     world = _froth.World(sc, threads, seed)
     _note_threads(world, threads)
@@ -168,11 +161,15 @@ def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) 
     _note_threads(world, threads)
     frame = int(ck["frame"])
     rows = _read_stats(out_dir / "stats.csv", frame)
-    # Frames after the checkpoint are written again.
+    # Frames after the checkpoint are written again; writes a kill cut short go.
     for p in out_dir.glob("*_[0-9][0-9][0-9][0-9][0-9].*"):
         kind, _, num = p.stem.partition("_")
         if kind in ("liquid", "bubbles") and p.suffix in (".ply", ".vtu") and num.isdigit() and int(num) > frame:
             p.unlink()
+    for d in (out_dir, out_dir / "checkpoints"):
+        for p in d.glob(".*.partial"):
+            if PARTIAL_RE.fullmatch(p.name) and p.is_file():
+                p.unlink()
     r = _Run(world, sc, out_dir, progress)
     r.resume_from(frame, list(ck["frame_times"]), rows)
     return r.go()
