@@ -383,6 +383,63 @@ def check_partials(run: RunDir) -> list[str]:
     return out
 
 
+def check_checkpoints(run: RunDir) -> list[str]:
+    """Every checkpoint reads back whole (checksum, state), belongs to this engine and to the
+    run's scene, and agrees with the frame and the stats row it was written after: step count,
+    particle and bubble counts, the frame times."""
+    from froth import _froth
+
+    folder = run.path / "checkpoints"
+    files = sorted(folder.glob("frame_*.ckpt")) if folder.is_dir() else []
+    if not files:
+        return [f"{folder}: no checkpoint: `froth run --resume` cannot continue this run"]
+    problems = []
+    scene = None
+    try:
+        scene = _froth.load_scene(str(run.path / "scene.toml")).to_toml()
+    except (_froth.SceneError, OSError):
+        pass  # check_scene reports it
+    st, _ = run.stats()
+    liquid = set(run.frames("liquid", "ply")) | set(run.frames("liquid", "vtu"))
+    pvd = _pvd_times(run)
+    for p in files:
+        try:
+            h = _froth.checkpoint_header(str(p))
+        except _froth.CheckpointError as e:
+            problems.append(str(e))
+            continue
+        k = int(h["frame"])
+        if p.name != f"frame_{k:05d}.ckpt":
+            problems.append(f"{p}: it holds frame {k}, its name says another")
+        if h["engine"] != _froth.engine_id():
+            problems.append(f"{p}: written by {h['engine']}, this is {_froth.engine_id()}: only that version can resume it")
+        if scene is not None and h["scene"] != scene:
+            problems.append(f"{p}: its scene differs from {run.path / 'scene.toml'}: the scene changed after it was written")
+        if k not in liquid:
+            problems.append(f"{p}: written after frame {k}, which is not there")
+        times = h["frame_times"]
+        if len(times) != k + 1 or times[-1] != h["time"]:
+            problems.append(f"{p}: it lists {len(times)} frame times for frames 0..{k}")
+        for f, t in enumerate(times):
+            if f in pvd and abs(pvd[f] - t) > 5e-10 + 1e-15:
+                problems.append(f"{p}: frame {f} at {t:.9f} s, liquid.pvd has {pvd[f]:.9f} s")
+                break
+        if st is not None and "frame" in st:
+            rows = [int(x) for x in st["frame"]]
+            if k not in rows:
+                problems.append(f"{p}: stats.csv has no row for its frame {k}")
+                continue
+            i = rows.index(k)
+            for col, key in (("steps", "steps"), ("n_liquid", "n_liquid")):
+                if col in st and st[col][i] != h[key]:
+                    problems.append(f"{p}: {key} {h[key]}, stats.csv row {i + 1} has {st[col][i]:g}")
+            if "n_bubbles_wet" in st and "n_bubbles_dry" in st:
+                n = st["n_bubbles_wet"][i] + st["n_bubbles_dry"][i]
+                if n != h["n_bubbles"]:
+                    problems.append(f"{p}: {h['n_bubbles']} bubbles, stats.csv row {i + 1} has {n:g}")
+    return problems
+
+
 CHECKS: list[Callable[[RunDir], list[str]]] = [
     check_scene,
     check_frame_files,
@@ -391,6 +448,7 @@ CHECKS: list[Callable[[RunDir], list[str]]] = [
     check_stats,
     check_surfaces,
     check_partials,
+    check_checkpoints,
 ]
 
 

@@ -533,7 +533,7 @@ fn site_count_matches_density_times_area() {
 }
 
 /// Sites on a moving body move with it: every bubble a moving block releases appears at the
-/// block's surface where the block is at that moment.
+/// block's surface where the block is at that moment, and names the site it came from.
 #[test]
 fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
     use froth_core::solids::motion::{Keyframe, Motion, Repeat};
@@ -578,6 +578,15 @@ fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
                     (phi - 1.001 * r).abs() < 0.05 * r,
                     "new bubble {phi} m from the block, radius {r}"
                 );
+                // It names the site that released it: that site, posed with the block, is
+                // where the bubble started, one radius out along its normal.
+                let k = w.bubbles().site[i] as usize;
+                assert!(k >= 1, "a nucleated bubble names no site");
+                let s = w.sites();
+                assert_eq!(s.body[k - 1], 1);
+                assert!(s.released[k - 1] >= 1);
+                let at = pos + rot * (s.local_x[k - 1] + s.local_normal[k - 1] * (1.001 * r));
+                assert!((at - w.bubbles().x[i]).length() < 1e-9, "bubble not at its site {k}");
                 checked += 1;
             }
         }

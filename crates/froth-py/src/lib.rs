@@ -683,6 +683,26 @@ fn latest_checkpoint(py: Python<'_>, run_dir: &str) -> PyResult<(Option<Py<PyAny
     Ok((Some(d.into_any().unbind()), damaged))
 }
 
+/// The header of the checkpoint file `path` (frame, frame_times, time, steps, n_liquid,
+/// n_bubbles, engine, scene), its checksum and state checked; raises CheckpointError naming
+/// what is wrong.
+#[pyfunction]
+fn checkpoint_header(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
+    let (h, _) = py
+        .detach(|| checkpoint::read(&PathBuf::from(path)))
+        .map_err(checkpoint_err)?;
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("frame", h.frame)?;
+    d.set_item("frame_times", h.frame_times)?;
+    d.set_item("time", h.time)?;
+    d.set_item("steps", h.steps)?;
+    d.set_item("n_liquid", h.n_liquid)?;
+    d.set_item("n_bubbles", h.n_bubbles)?;
+    d.set_item("engine", h.engine)?;
+    d.set_item("scene", h.scene)?;
+    Ok(d.into_any().unbind())
+}
+
 /// The engine's identity as checkpoints record it.
 #[pyfunction]
 fn engine_id() -> String {
@@ -715,6 +735,7 @@ fn _froth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_atomic, m)?)?;
     m.add_function(wrap_pyfunction!(latest_checkpoint, m)?)?;
     m.add_function(wrap_pyfunction!(engine_id, m)?)?;
+    m.add_function(wrap_pyfunction!(checkpoint_header, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

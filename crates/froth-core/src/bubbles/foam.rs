@@ -155,7 +155,7 @@ pub fn apply(b: &mut BubbleParticles, events: &[Event], next_id: &mut u64) -> Ap
             Event::Split { i, direction } => {
                 let half = 0.5 * b.gas[i];
                 let r = radius_of(half);
-                let (x, v, age, dry) = (b.x[i], b.v[i], b.age[i], b.dry[i]);
+                let (x, v, age, dry, site) = (b.x[i], b.v[i], b.age[i], b.dry[i], b.site[i]);
                 b.gas[i] = half;
                 b.x[i] = x - direction * r;
                 b.wall_bond[i] = false;
@@ -167,6 +167,7 @@ pub fn apply(b: &mut BubbleParticles, events: &[Event], next_id: &mut u64) -> Ap
                     age,
                     dry,
                     wall_bond: false,
+                    site,
                 });
                 *next_id += 1;
                 keep.push(true);
@@ -216,6 +217,7 @@ mod tests {
             x: DVec3::new(9e-3, 0.0, 0.0),
             gas: volume_of(0.7e-3),
             dry: true,
+            site: 5,
             ..Default::default()
         });
         let before: f64 = b.gas.iter().sum();
@@ -235,6 +237,8 @@ mod tests {
         assert_eq!((a.merged, a.split), (1, 1));
         assert_eq!(b.len(), 3);
         assert_eq!(b.id, vec![3, 9, 10]);
+        // Both daughters of the split keep the site their parent came from.
+        assert_eq!(b.site, vec![0, 5, 5]);
         let after: f64 = b.gas.iter().sum();
         assert!((after / before - 1.0).abs() < 1e-15);
         let mom2: DVec3 = (0..3).map(|i| b.v[i] * b.gas[i]).sum();

@@ -37,6 +37,10 @@ crate::particle_store! {
         age: f64 = "s", export "age";
         /// Gas volume at 1 atm.
         gas: f64 = "m^3", export "gas";
+        /// The nucleation site that released the bubble: 1 + its index among the sites; 0
+        /// for a bubble from a source or added by hand. Split daughters keep their parent's,
+        /// a merged bubble the larger one's.
+        site: u32 = "1", export "site";
         /// Bonded to a solid wall (dry foam sticking to the glass).
         wall_bond: bool = "1";
     }

@@ -63,6 +63,8 @@ struct Spawn {
     x: DVec3,
     v: DVec3,
     gas: f64,
+    /// 1 + the index of the releasing site; 0 for a source.
+    site: u32,
 }
 
 /// The workspace of one step's stages.
@@ -367,6 +369,7 @@ impl Carbonation {
                     x: x + nrm * (1.001 * r),
                     v: w.samples[k].velocity,
                     gas: v,
+                    site: k as u32 + 1,
                 });
                 sites.released[k] += 1;
                 sites.critical_radius[k] =
@@ -379,6 +382,7 @@ impl Carbonation {
                 x,
                 v: DVec3::ZERO,
                 gas,
+                site: 0,
             });
             counters.gas_emitted += gas;
             counters.sourced += 1;
@@ -512,6 +516,7 @@ impl Carbonation {
                 x: s.x,
                 v: s.v,
                 gas: s.gas,
+                site: s.site,
                 ..Default::default()
             });
             st.next_id += 1;
