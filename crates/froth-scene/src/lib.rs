@@ -4,18 +4,31 @@
 //! checks every field and reports every problem it finds with the file, the field, the value
 //! and what is allowed; `build` turns a checked scene into `froth_core::params::WorldParams`.
 
+mod declare;
+pub mod docs;
+pub mod mesh;
 pub mod presets;
 pub mod profiles;
 pub mod schema;
 pub mod units;
-mod validate;
+pub mod validate;
+pub mod value;
 
+use declare::ToCore;
 use froth_core::params::*;
-use froth_core::solids::motion::{Keyframe as CoreKeyframe, Motion as CoreMotion, Repeat};
 use froth_core::solids::{Shape, SolidParams};
 use froth_core::{DQuat, DVec3};
+use mesh::Mesh;
 pub use schema::Scene;
 use std::path::{Path, PathBuf};
+use value::Value;
+
+/// The largest scene file read [bytes]: far above any real scene, far below what would exhaust
+/// memory (`froth run /dev/zero` must not read until the kernel stops it).
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+
+/// The most parts a `--set` or `[preview]` key may have (`a.b.c` has 3).
+pub const MAX_KEY_PARTS: usize = 16;
 
 /// One problem in a scene file.
 #[derive(Clone, Debug, PartialEq)]
@@ -61,6 +74,9 @@ impl std::error::Error for SceneError {}
 pub struct LoadedScene {
     pub scene: Scene,
     pub path: PathBuf,
+    /// Each solid's mesh as read and checked by `load` (None for other shapes), so `build` uses
+    /// the file that was checked.
+    meshes: Vec<Option<Mesh>>,
 }
 
 impl LoadedScene {
@@ -76,7 +92,11 @@ impl LoadedScene {
                 so.file = Some(p.canonicalize().unwrap_or(p).display().to_string());
             }
         }
-        toml::to_string_pretty(&s).unwrap_or_else(|e| format!("# could not write the scene: {e}\n"))
+        match s.write() {
+            Some(v) => toml::to_string_pretty(&v)
+                .unwrap_or_else(|e| format!("# could not write the scene: {e}\n")),
+            None => String::new(),
+        }
     }
     pub fn dir(&self) -> PathBuf {
         self.path
@@ -98,16 +118,55 @@ fn err(file: &str, field: &str, message: String) -> SceneError {
 }
 
 /// Reads and checks a scene file. `overrides` are `(dotted.key, value)` pairs whose values are
-/// TOML literals (a bare word is taken as a string).
+/// TOML literals (a bare word is taken as a string). Only a regular file of at most
+/// `MAX_SCENE_BYTES` is read.
 pub fn load(
     path: &Path,
     overrides: &[(String, String)],
     preview: bool,
 ) -> Result<LoadedScene, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| err(&file, "", format!("cannot read the scene file: {e}")))?;
+    let data = mesh::read_capped(path, MAX_SCENE_BYTES, "the scene file")
+        .map_err(|m| err(&file, "", m))?;
+    let text = String::from_utf8(data).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|b| **b == b'\n').count() + 1;
+        SceneError {
+            file: file.clone(),
+            problems: vec![Problem {
+                field: String::new(),
+                message: format!("not UTF-8 text: byte {at} is not valid UTF-8 (a scene file is TOML text)"),
+                line: Some(line),
+            }],
+        }
+    })?;
     load_str(&text, path, overrides, preview)
+}
+
+/// The 1-based line of byte offset `at` in `text`.
+fn line_of(text: &str, at: usize) -> usize {
+    text.as_bytes()[..at.min(text.len())]
+        .iter()
+        .filter(|b| **b == b'\n')
+        .count()
+        + 1
+}
+
+/// The line of a `[preview]` key, written quoted or not.
+fn preview_line(text: &str, key: &str) -> Option<usize> {
+    let quoted = format!("\"{key}\"");
+    let mut in_preview = false;
+    for (n, l) in text.lines().enumerate() {
+        let t = l.trim_start();
+        if t.starts_with('[') {
+            in_preview = t.trim_start_matches('[').starts_with("preview");
+            continue;
+        }
+        if in_preview && (t.starts_with(&quoted) || t.starts_with(&format!("'{key}'")) || t.starts_with(key)) {
+            return Some(n + 1);
+        }
+    }
+    None
 }
 
 /// As `load`, from text (`path` names the file in messages and anchors relative paths).
@@ -118,41 +177,84 @@ pub fn load_str(
     preview: bool,
 ) -> Result<LoadedScene, SceneError> {
     let file = path.display().to_string();
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-        SceneError {
-            file: file.clone(),
-            problems: vec![Problem {
-                field: String::new(),
-                message: format!("not valid TOML: {}", e.message()),
-                line,
-            }],
-        }
+    if text.len() as u64 > MAX_SCENE_BYTES {
+        return Err(err(
+            &file,
+            "",
+            format!(
+                "the scene is {} bytes; a scene file may be at most {} MiB",
+                text.len(),
+                MAX_SCENE_BYTES >> 20
+            ),
+        ));
+    }
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| SceneError {
+        file: file.clone(),
+        problems: vec![Problem {
+            field: String::new(),
+            message: format!("not valid TOML: {}", e.message()),
+            line: e.span().map(|s| line_of(text, s.start)),
+        }],
     })?;
-    let mut problems = Vec::new();
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let (scene, meshes, mut problems) = resolve(table.clone(), text, &dir, overrides, preview);
+    // Without --preview, the [preview] overrides are still checked: as they will be applied.
+    let has_preview = matches!(table.get("preview"), Some(toml::Value::Table(t)) if !t.is_empty());
+    if !preview && has_preview {
+        let (_, _, with) = resolve(table, text, &dir, overrides, true);
+        for p in with {
+            if !problems.iter().any(|q| q.field == p.field && q.message == p.message) {
+                let key = p.field.strip_prefix("preview.").unwrap_or(&p.field).to_string();
+                problems.push(Problem {
+                    line: preview_line(text, &key).or(p.line),
+                    message: format!("with --preview: {}", p.message),
+                    field: p.field,
+                });
+            }
+        }
+    }
+    match scene {
+        Some(scene) if problems.is_empty() => Ok(LoadedScene {
+            scene,
+            path: path.to_path_buf(),
+            meshes,
+        }),
+        _ => Err(SceneError { file, problems }),
+    }
+}
+
+/// Applies the preset, the `[preview]` overrides (with `preview`) and `overrides` to a parsed
+/// scene, reads and checks it: the scene if it has no problems, each solid's mesh, the
+/// problems.
+fn resolve(
+    mut table: toml::Table,
+    text: &str,
+    dir: &Path,
+    overrides: &[(String, String)],
+    preview: bool,
+) -> (Option<Scene>, Vec<Option<Mesh>>, Vec<Problem>) {
+    let mut r = value::Reader::new(text);
     if let Some(v) = table.get("preset").cloned() {
         match v.as_str().and_then(presets::named) {
             Some(preset) => merge_under(&mut table, &preset),
-            None => problems.push(Problem {
-                field: "preset".into(),
-                message: format!(
-                    "{v} is not a shipped parameter set; allowed: {}",
+            None => r.fail(
+                "preset",
+                format!(
+                    "{} is not a shipped parameter set; allowed: {}",
+                    value::shown(&v),
                     presets::NAMES.join(", ")
                 ),
-                line: validate::locate(text, "preset"),
-            }),
+            ),
         }
     }
     if preview {
         if let Some(toml::Value::Table(p)) = table.get("preview").cloned() {
             for (k, v) in p {
                 if let Err(m) = set_path(&mut table, &k, v) {
-                    problems.push(Problem {
+                    r.problems.push(Problem {
                         field: format!("preview.{k}"),
                         message: m,
-                        line: None,
+                        line: preview_line(text, &k),
                     });
                 }
             }
@@ -161,43 +263,66 @@ pub fn load_str(
     for (k, v) in overrides {
         let value = parse_value(v);
         if let Err(m) = set_path(&mut table, k, value) {
-            problems.push(Problem {
+            r.problems.push(Problem {
                 field: k.clone(),
                 message: format!("--set {k}={v}: {m}"),
                 line: None,
             });
         }
     }
-    let (type_problems, repaired) = validate::deserialize_sections(&table, text);
-    problems.extend(type_problems);
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    // Range checks run on the scene with the ill-typed fields removed, so one run reports both.
-    let scene: Scene =
-        match Scene::deserialize_table(if problems.is_empty() { table } else { repaired }) {
-            Ok(s) => s,
-            Err(p) => {
-                problems.push(p);
-                return Err(SceneError { file, problems });
-            }
-        };
-    problems.extend(validate::check(&scene, &dir, text));
+    let scene = Scene::read(&toml::Value::Table(table), "", "", &mut r).unwrap_or_default();
+    let meshes = validate::check(&scene, dir, &mut r);
+    let mut problems = r.problems;
     if !problems.is_empty() {
-        return Err(SceneError { file, problems });
+        return (None, meshes, problems);
     }
-    Ok(LoadedScene {
-        scene,
-        path: path.to_path_buf(),
-    })
+    // The domain as `build` makes it, so `check` finds what `run` would stumble on.
+    match build_params(&scene, &meshes, dir, 1, None) {
+        Err(p) => problems.push(p),
+        Ok(w) => {
+            problems.extend(validate::check_domain(
+                &scene,
+                w.domain_min.to_array(),
+                w.domain_max.to_array(),
+                text,
+            ));
+            if let Some(p) = grid_cells(&w) {
+                problems.push(p);
+            }
+        }
+    }
+    if problems.is_empty() {
+        (Some(scene), meshes, problems)
+    } else {
+        (None, meshes, problems)
+    }
 }
 
-impl Scene {
-    fn deserialize_table(table: toml::Table) -> Result<Scene, Problem> {
-        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| Problem {
-            field: e.path().to_string(),
-            message: e.inner().to_string(),
-            line: None,
-        })
-    }
+/// The liquid's neighbour grid, cells of the kernel support over the domain, must fit the
+/// search's limit (else the engine refuses to start).
+fn grid_cells(w: &WorldParams) -> Option<Problem> {
+    let support = w.liquid.support();
+    let ext = w.domain_max - w.domain_min;
+    // As the neighbour search counts them; `as` saturates, and the product is checked.
+    let dims = ext.to_array().map(|e| (e / support).floor() as usize + 1);
+    let n = dims[0]
+        .checked_mul(dims[1])
+        .and_then(|v| v.checked_mul(dims[2]));
+    let fits = matches!(n, Some(n) if n <= froth_nsearch::MAX_CELLS) && dims.iter().all(|&d| d <= 1 << 21);
+    (!fits).then(|| Problem {
+        field: "domain".into(),
+        message: format!(
+            "the domain {} .. {} m needs {} x {} x {} cells of the kernel support ({} m) for the neighbour search, more than the {} allowed: make the domain smaller or the particles larger",
+            validate::vec3(w.domain_min.to_array()),
+            validate::vec3(w.domain_max.to_array()),
+            dims[0],
+            dims[1],
+            dims[2],
+            value::num(support),
+            froth_nsearch::MAX_CELLS
+        ),
+        line: None,
+    })
 }
 
 /// Adds to `table` every key of `under` it does not have (recursively into tables).
@@ -216,8 +341,9 @@ fn merge_under(table: &mut toml::Table, under: &toml::Table) {
 /// A `--set` value: a TOML literal, or else a string.
 pub fn parse_value(v: &str) -> toml::Value {
     match format!("v = {v}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(v.into())),
-        Err(_) => toml::Value::String(v.into()),
+        // A value with a newline could define more keys than `v`: then it is text.
+        Ok(mut t) if t.len() == 1 => t.remove("v").unwrap_or(toml::Value::String(v.into())),
+        _ => toml::Value::String(v.into()),
     }
 }
 
@@ -228,6 +354,12 @@ pub fn set_path(table: &mut toml::Table, path: &str, value: toml::Value) -> Resu
     let parts: Vec<&str> = norm.split('.').filter(|s| !s.is_empty()).collect();
     if parts.is_empty() {
         return Err("empty key".into());
+    }
+    if parts.len() > MAX_KEY_PARTS {
+        return Err(format!(
+            "the key has {} parts; a key has at most {MAX_KEY_PARTS}",
+            parts.len()
+        ));
     }
     let mut root = toml::Value::Table(std::mem::take(table));
     let r = set_in(&mut root, &parts, 0, value);
@@ -243,7 +375,9 @@ fn set_in(
     k: usize,
     value: toml::Value,
 ) -> Result<(), String> {
-    let part = parts[k];
+    let Some(part) = parts.get(k) else {
+        return Err("empty key".into());
+    };
     let last = k + 1 == parts.len();
     let here = || parts[..k].join(".");
     match cur {
@@ -281,63 +415,29 @@ pub fn build(
     threads: usize,
     seed: Option<u64>,
 ) -> Result<WorldParams, SceneError> {
-    let s = &loaded.scene;
-    let file = loaded.path.display().to_string();
-    let v3 = |a: [f64; 3]| DVec3::new(a[0], a[1], a[2]);
-    let l = &s.liquid;
-    let pressure = match l.pressure.solver {
-        schema::SolverName::Dfsph => PressureSolver::Dfsph {
-            max_density_error: l.pressure.max_density_error,
-            max_divergence_error: l.pressure.max_divergence_error,
-            min_iterations: l.pressure.min_iterations,
-            max_iterations: l.pressure.max_iterations,
-            divergence_solve: l.pressure.divergence_solve,
-            warm_start: l.pressure.warm_start,
-        },
-        schema::SolverName::Wcsph => PressureSolver::Wcsph {
-            speed_of_sound: l.pressure.speed_of_sound.si(),
-            exponent: l.pressure.exponent,
-        },
-    };
-    let viscosity = match l.viscosity.model {
-        schema::ViscosityModel::None => Viscosity::None,
-        schema::ViscosityModel::Laminar => Viscosity::Laminar {
-            kinematic: l.viscosity.kinematic.si(),
-        },
-        schema::ViscosityModel::Artificial => Viscosity::Artificial {
-            alpha: l.viscosity.alpha,
-            speed_of_sound: l.viscosity.speed_of_sound.si(),
-        },
-    };
-    let surface_tension = match l.surface_tension.model {
-        schema::SurfaceTensionModel::None => SurfaceTension::None,
-        schema::SurfaceTensionModel::Akinci2013 => SurfaceTension::Akinci2013 {
-            coefficient: l.surface_tension.coefficient,
-        },
-    };
-    let liquid = LiquidParams {
-        particle_radius: l.particle_radius.si(),
-        rest_density: l.rest_density.si(),
-        support_factor: l.support_factor,
-        kernel: match l.kernel {
-            schema::KernelName::CubicSpline => froth_core::kernel::KernelKind::CubicSpline,
-            schema::KernelName::Wendland => froth_core::kernel::KernelKind::Wendland,
-        },
-        pressure,
-        viscosity,
-        wall_viscosity: l.wall_viscosity.si(),
-        surface_tension,
-        gas_diffusivity: l.gas_diffusivity.si(),
-        gas_saturation: l.gas_saturation,
-        degassing_rate: l.degassing_rate.si(),
-    };
+    build_params(&loaded.scene, &loaded.meshes, &loaded.dir(), threads, seed).map_err(|p| {
+        SceneError {
+            file: loaded.path.display().to_string(),
+            problems: vec![p],
+        }
+    })
+}
+
+fn build_params(
+    s: &Scene,
+    meshes: &[Option<Mesh>],
+    dir: &Path,
+    threads: usize,
+    seed: Option<u64>,
+) -> Result<WorldParams, Problem> {
+    let v3 = DVec3::from_array;
+    let liquid = s.liquid.to_core();
     let spacing = liquid.spacing();
     let support = liquid.support();
     let mut solids = Vec::new();
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for (k, so) in s.solid.iter().enumerate() {
-        let field = format!("solid[{k}]");
         let shape = match so.shape {
             schema::ShapeName::Container => Shape::Container {
                 min: v3(so.min.unwrap_or_default()),
@@ -363,33 +463,25 @@ pub fn build(
                 }
             }
             schema::ShapeName::Mesh => {
-                let rel = so.file.clone().unwrap_or_default();
-                let path = loaded.dir().join(&rel);
-                let (vertices, triangles) = profiles::load_mesh(&path)
-                    .map_err(|m| err(&file, &format!("{field}.file"), m))?;
+                let field = format!("solid[{k}].file");
+                let m = match meshes.get(k).cloned().flatten() {
+                    Some(m) => m,
+                    None => mesh::load(&dir.join(so.file.clone().unwrap_or_default())).map_err(
+                        |message| Problem {
+                            field,
+                            message,
+                            line: None,
+                        },
+                    )?,
+                };
                 Shape::Mesh {
-                    vertices: vertices.into_iter().map(|v| v * so.scale).collect(),
-                    triangles,
+                    vertices: m.vertices.into_iter().map(|v| v * so.scale).collect(),
+                    triangles: m.triangles,
                 }
             }
         };
-        let rot = euler_deg(so.rotation);
-        let motion = so.motion.as_ref().map(|m| CoreMotion {
-            keyframes: m
-                .keyframes
-                .iter()
-                .map(|f| CoreKeyframe {
-                    time: f.time.si(),
-                    position: v3(f.position),
-                    rotation: euler_deg(f.rotation),
-                })
-                .collect(),
-            repeat: match m.repeat {
-                schema::RepeatName::Hold => Repeat::Hold,
-                schema::RepeatName::Loop => Repeat::Loop,
-                schema::RepeatName::Pingpong => Repeat::PingPong,
-            },
-        });
+        let rot = schema::euler_deg(&so.rotation);
+        let motion = so.motion.as_ref().map(ToCore::to_core);
         let (blo, bhi) = shape.local_bounds();
         let poses: Vec<(DVec3, DQuat)> = match &motion {
             Some(m) => m
@@ -407,11 +499,7 @@ pub fn build(
             }
         }
         solids.push(SolidParams {
-            name: if so.name.is_empty() {
-                format!("solid{k}")
-            } else {
-                so.name.clone()
-            },
+            name: validate::solid_name(k, so),
             shape,
             position: v3(so.position),
             rotation: rot,
@@ -432,113 +520,31 @@ pub fn build(
         (Some(a), Some(b)) => (v3(a), v3(b)),
         _ => {
             if !lo.is_finite() {
-                return Err(err(&file, "domain", "the scene has no solid, liquid or emitter: nothing bounds its domain; give domain.min and domain.max".into()));
+                return Err(Problem {
+                    field: "domain".into(),
+                    message: "the scene has no solid, liquid or emitter: nothing bounds its domain; give domain.min and domain.max".into(),
+                    line: None,
+                });
             }
             (lo - margin, hi + margin)
         }
     };
     Ok(WorldParams {
         liquid,
-        time_step: TimeStepParams {
-            cfl: s.time_step.cfl,
-            max_dt: s.time_step.max.si(),
-            min_dt: s.time_step.min.si(),
-        },
+        time_step: s.time_step.to_core(),
         gravity: v3(s.simulation.gravity),
         domain_min,
         domain_max,
-        fluid_blocks: s
-            .fluid
-            .iter()
-            .map(|b| FluidBlock {
-                min: v3(b.min),
-                max: v3(b.max),
-                velocity: v3(b.velocity),
-                gas: b.gas,
-            })
-            .collect(),
+        fluid_blocks: s.fluid.to_core(),
         solids,
-        pours: s
-            .emitter
-            .iter()
-            .map(|e| PourParams {
-                position: v3(e.position),
-                direction: v3(e.direction),
-                diameter: e.diameter.si(),
-                speed: e.speed.si(),
-                start: e.start.si(),
-                stop: e.stop.si(),
-                gas: e.gas,
-            })
-            .collect(),
+        pours: s.emitter.to_core(),
         sort_interval: s.simulation.sort_interval,
         threads,
         seed: seed.unwrap_or(s.simulation.seed),
-        bubbles: s.bubbles.as_ref().filter(|b| b.enabled).map(bubble_params),
+        bubbles: s
+            .bubbles
+            .as_ref()
+            .filter(|b| b.enabled)
+            .map(ToCore::to_core),
     })
-}
-
-fn bubble_params(b: &schema::Bubbles) -> BubbleParams {
-    let v3 = |a: [f64; 3]| DVec3::new(a[0], a[1], a[2]);
-    let drag = match b.drag.law {
-        schema::DragName::Cleary2008 => DragLaw::Cleary2008 {
-            coefficient: b.drag.coefficient,
-            switch_reynolds: b.drag.switch_reynolds.unwrap_or(24.0 / b.drag.coefficient),
-        },
-        schema::DragName::SchillerNaumann => DragLaw::SchillerNaumann,
-        schema::DragName::TomiyamaContaminated => DragLaw::TomiyamaContaminated,
-    };
-    BubbleParams {
-        gas_density: b.gas_density.si(),
-        liquid_viscosity: b.liquid_viscosity.si(),
-        surface_tension: b.surface_tension.si(),
-        air_density: b.air_density.si(),
-        air_viscosity: b.air_viscosity.si(),
-        drag,
-        added_mass: b.added_mass,
-        restitution: b.restitution,
-        collision_stiffness: b.collision_stiffness.si(),
-        cohesion_stiffness: b.cohesion_stiffness.si(),
-        overlap_limit: b.overlap_limit,
-        bond_strength: b.bond_strength.si(),
-        foam_liquid_fraction: b.foam_liquid_fraction,
-        wall_cohesion: b.wall_cohesion,
-        coalescence_rate: b.coalescence_rate.si(),
-        splitting_rate: b.splitting_rate.si(),
-        min_split_radius: b.min_split_radius.si(),
-        burst_half_life: b.burst_half_life.si(),
-        growth: b.growth,
-        dry_below: b.dry_below,
-        wet_above: b.wet_above,
-        two_way_coupling: b.two_way_coupling,
-        hindered_exponent: b.hindered_exponent,
-        nucleation: NucleationParams {
-            site_density: b.nucleation.site_density.si(),
-            min_radius: b.nucleation.min_radius.si(),
-            max_radius: b.nucleation.max_radius.si(),
-            solids: b.nucleation.solids.clone(),
-        },
-        sources: b
-            .source
-            .iter()
-            .map(|src| BubbleSource {
-                min: v3(src.min),
-                max: v3(src.max),
-                rate: src.rate.si(),
-                min_radius: src.min_radius.si(),
-                max_radius: src.max_radius.si(),
-                start: src.start.si(),
-                stop: src.stop.si(),
-            })
-            .collect(),
-    }
-}
-
-fn euler_deg(r: [f64; 3]) -> DQuat {
-    DQuat::from_euler(
-        glam::EulerRot::XYZ,
-        r[0].to_radians(),
-        r[1].to_radians(),
-        r[2].to_radians(),
-    )
 }

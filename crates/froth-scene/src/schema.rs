@@ -1,608 +1,728 @@
-//! The scene file schema. Every field has a unit, a default and a range; `docs/scene-format.md`
-//! documents each one. Unknown fields are errors (a typo must not be silently ignored).
+//! The scene file schema: every table declared once (`section!`), each field with its type and
+//! unit, default, allowed range, doc line (the docs' "meaning" column) and place in the engine's
+//! parameters. Defaults are the engine's own (`froth_core::params::*::default()`) wherever the
+//! scene's default is the same value. `docs/scene-format.md`'s field tables are these
+//! declarations, and a test keeps them equal. Unknown fields are errors (a typo must not be
+//! silently ignored).
 
+use crate::declare::{core_field, section};
 use crate::units::*;
-use serde::{Deserialize, Serialize};
+use crate::value::*;
+use froth_core::kernel::KernelKind;
+use froth_core::params::*;
+use froth_core::solids::motion::Repeat;
 
-fn default_version() -> u32 {
-    1
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Scene {
-    #[serde(default = "default_version")]
-    pub version: u32,
-    #[serde(default)]
-    pub name: String,
-    #[serde(default)]
-    pub description: String,
-    #[serde(default)]
-    pub simulation: Simulation,
-    #[serde(default)]
-    pub liquid: Liquid,
-    #[serde(default)]
-    pub time_step: TimeStep,
-    #[serde(default)]
-    pub domain: Domain,
-    #[serde(default)]
-    pub fluid: Vec<FluidBlock>,
-    #[serde(default)]
-    pub solid: Vec<Solid>,
-    #[serde(default)]
-    pub emitter: Vec<Emitter>,
-    #[serde(default)]
-    pub output: Output,
-    /// Discrete bubbles and foam; absent = liquid only.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub bubbles: Option<Bubbles>,
-    /// How `froth render` draws the run: look and cameras.
-    #[serde(default)]
-    pub render: Render,
-    /// A shipped parameter set merged under the file ("paper": Table 1's beer values).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub preset: Option<String>,
-    /// Dotted overrides applied by `--preview` (same syntax as `--set`).
-    #[serde(default, skip_serializing_if = "toml::Table::is_empty")]
-    pub preview: toml::Table,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Simulation {
-    /// Simulated time [s].
-    pub end_time: Time,
-    /// Output frames per second [1/s].
-    pub fps: Frequency,
-    /// Gravity [m/s^2], z up.
-    pub gravity: [f64; 3],
-    /// Seed of every random generator.
-    pub seed: u64,
-    /// Re-sort the liquid in Z-order every this many steps.
-    pub sort_interval: usize,
-}
-
-impl Default for Simulation {
-    fn default() -> Self {
-        Simulation {
-            end_time: Q::new(1.0),
-            fps: Q::new(30.0),
-            gravity: [0.0, 0.0, -9.81],
-            seed: 0,
-            sort_interval: 1,
-        }
+names! {
+    /// The SPH kernel.
+    pub enum KernelName => KernelKind {
+        CubicSpline = "cubic_spline" => CubicSpline,
+        Wendland = "wendland" => Wendland,
     }
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum KernelName {
-    CubicSpline,
-    Wendland,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Liquid {
-    /// Particle radius [m]; the particle spacing is twice this.
-    pub particle_radius: Length,
-    /// Rest density [kg/m^3].
-    pub rest_density: Density,
-    pub kernel: KernelName,
-    /// Kernel support over particle radius.
-    pub support_factor: f64,
-    /// Friction with no-slip solids, a kinematic viscosity [m^2/s].
-    pub wall_viscosity: KinViscosity,
-    pub pressure: Pressure,
-    pub viscosity: ViscositySpec,
-    pub surface_tension: SurfaceTensionSpec,
-    /// Diffusivity of the dissolved gas [m^2/s] (eq. (8)); 0 = none.
-    pub gas_diffusivity: Diffusivity,
-    /// Dissolved gas in equilibrium with the air (gas volume per liquid volume); only the
-    /// excess above it comes out of solution.
-    pub gas_saturation: f64,
-    /// Rate at which the free surface loses its excess gas to the air [1/s]; 0 = none.
-    pub degassing_rate: Frequency,
-}
-
-impl Default for Liquid {
-    fn default() -> Self {
-        Liquid {
-            particle_radius: Q::new(0.005),
-            rest_density: Q::new(1000.0),
-            kernel: KernelName::CubicSpline,
-            support_factor: 4.0,
-            wall_viscosity: Q::new(0.0),
-            pressure: Pressure::default(),
-            viscosity: ViscositySpec::default(),
-            surface_tension: SurfaceTensionSpec::default(),
-            gas_diffusivity: Q::new(0.0),
-            gas_saturation: 0.0,
-            degassing_rate: Q::new(0.0),
-        }
+names! {
+    /// The pressure solver: the tag of `[liquid.pressure]`.
+    pub enum SolverName {
+        Dfsph = "dfsph",
+        Wcsph = "wcsph",
     }
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum SolverName {
-    Dfsph,
-    Wcsph,
+names! {
+    pub enum ViscosityModel {
+        Laminar = "laminar",
+        None = "none",
+        Artificial = "artificial",
+    }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Pressure {
-    pub solver: SolverName,
-    /// DFSPH: mean relative density error allowed (0.0005 = 0.05 %).
-    pub max_density_error: f64,
-    /// DFSPH: mean relative density change per step allowed by the divergence solve.
-    pub max_divergence_error: f64,
-    pub min_iterations: usize,
-    pub max_iterations: usize,
-    pub divergence_solve: bool,
-    pub warm_start: bool,
-    /// WCSPH: numerical speed of sound [m/s].
-    pub speed_of_sound: Speed,
-    /// WCSPH: Tait exponent.
-    pub exponent: f64,
+names! {
+    pub enum SurfaceTensionModel {
+        None = "none",
+        Akinci2013 = "akinci2013",
+    }
+}
+
+names! {
+    pub enum ShapeName {
+        /// A tank: the inside is [min, max], walls of `wall` thickness outside.
+        Container = "container",
+        /// A solid block [min, max].
+        Box = "box",
+        /// A glass revolved from a profile.
+        Glass = "glass",
+        /// A triangle mesh from an OBJ or STL file.
+        Mesh = "mesh",
+    }
+}
+
+names! {
+    pub enum RepeatName => Repeat {
+        Hold = "hold" => Hold,
+        Loop = "loop" => Loop,
+        Pingpong = "pingpong" => PingPong,
+    }
+}
+
+names! {
+    pub enum EmitterKind {
+        Pour = "pour",
+    }
+}
+
+names! {
+    pub enum FormatName {
+        Ply = "ply",
+        Vtk = "vtk",
+    }
+}
+
+names! {
+    /// Materials of the liquid and its bubbles in a render.
+    pub enum LookName {
+        /// Clear water, white foam.
+        Water = "water",
+        /// Clear amber beer, white head.
+        Ale = "ale",
+        /// Near-black opaque beer, cream head.
+        Stout = "stout",
+        /// Pale straw wine, fine white bubbles.
+        Champagne = "champagne",
+    }
+}
+
+names! {
+    pub enum DragName {
+        /// Eqs. (4)-(6) of the paper.
+        Cleary2008 = "cleary2008",
+        SchillerNaumann = "schiller_naumann",
+        TomiyamaContaminated = "tomiyama_contaminated",
+    }
+}
+
+/// The largest coordinate of a position [m]: beyond it a scene is a typo, and sums of
+/// coordinates stay far from overflow.
+const FAR: f64 = 1e6;
+
+section! {
+    /// The whole scene file.
+    pub struct Scene [""] {
+        /// Scene format version.
+        version: u32 = 1, ints(0, u32::MAX as i64),
+        /// Scene name. `froth run` writes to `out/NAME` (`out/NAME-preview` with `--preview`) and falls back to the file's stem when the name is empty.
+        name: String = (String::new()), Limits::FileName,
+        /// One line of text. `froth scenes` lists it.
+        description: String = (String::new()), text(2000),
+        /// A shipped parameter set merged under the file: every field it sets that the file does not. `"paper"` is Table 1 of the paper (`crates/froth-scene/presets/paper.toml`; readings in `docs/design/carbonation.md`). `--set` and `[preview]` still win.
+        #[show = "none"]
+        preset: Option<String> = None, text(100),
+        /// [`[simulation]`](#simulation)
+        simulation: Simulation = (Simulation::default()), ANY,
+        /// [`[liquid]`](#liquid)
+        liquid: Liquid = (Liquid::default()), ANY,
+        /// [`[time_step]`](#time_step)
+        time_step: TimeStep = (TimeStep::default()), ANY,
+        /// [`[domain]`](#domain)
+        domain: Domain = (Domain::default()), ANY,
+        /// [`[[fluid]]`](#fluid)
+        fluid: Vec<FluidBlock> = (Vec::new()), count(0, 10_000),
+        /// [`[[solid]]`](#solid)
+        solid: Vec<Solid> = (Vec::new()), count(0, 10_000),
+        /// [`[[emitter]]`](#emitter)
+        emitter: Vec<Emitter> = (Vec::new()), count(0, 10_000),
+        /// [`[output]`](#output)
+        output: Output = (Output::default()), ANY,
+        /// [`[bubbles]`](#bubbles); absent: liquid only.
+        bubbles: Option<Bubbles> = None, ANY,
+        /// [`[render]`](#render)
+        render: Render = (Render::default()), ANY,
+        /// [`[preview]`](#preview)
+        preview: toml::Table = (toml::Table::new()), ANY,
+    }
+}
+
+section! {
+    pub struct Simulation ["simulation"], defaults(c = WorldParams::default()) {
+        /// Simulated time.
+        end_time: Time = 1.0, above(0.0, 1e6),
+        /// Output frames per second. Frames are written at t = k / fps for k = 0 … floor(end_time · fps).
+        fps: Frequency = 30.0, above(0.0, 1e4),
+        /// Gravity, z up.
+        gravity: [f64; 3] ["m/s²"] = (c.gravity), length(1000.0),
+        /// Seed of every random generator. `froth run --seed N` overrides it.
+        seed: u64 = (c.seed), ints(0, i64::MAX),
+        /// Re-sort the liquid particles in Z-order every this many steps.
+        sort_interval: usize = (c.sort_interval), ints(1, 1_000_000),
+    }
+}
+
+section! {
+    pub struct Liquid ["liquid"] => LiquidParams, defaults(c = LiquidParams::default()) {
+        /// Particle radius r. The spacing is d = 2 r.
+        particle_radius: Length = (c.particle_radius), within(1e-5, 1.0) => particle_radius,
+        /// Rest density ρ₀.
+        rest_density: Density = (c.rest_density), within(1.0, 1e5) => rest_density,
+        /// SPH kernel.
+        kernel: KernelName = (c.kernel), ANY => kernel,
+        /// Kernel support radius over the particle radius: support = `support_factor` · r.
+        support_factor: f64 = (c.support_factor), within(3.0, 6.0) => support_factor,
+        /// Friction between the liquid and solids that have `no_slip = true`. 0 means free slip.
+        wall_viscosity: KinViscosity = (c.wall_viscosity), within(0.0, 10.0) => wall_viscosity,
+        /// Diffusivity D of the dissolved gas, eq. (8) in conservative form (`docs/design/dissolved-gas.md`). 0: gas is only carried, and no site nucleates. Table 1's 0.05 is read as `"0.05 cm^2/s"`.
+        gas_diffusivity: Diffusivity = (c.gas_diffusivity), within(0.0, 1.0) => gas_diffusivity,
+        /// Gas the liquid holds in equilibrium with the air (gas volume per liquid volume). Only the excess above it feeds nucleation, growth and degassing.
+        gas_saturation: f64 = (c.gas_saturation), within(0.0, 10.0) => gas_saturation,
+        /// Rate at which the free surface gives its excess gas to the air. 0: none, as in the paper.
+        degassing_rate: Frequency = (c.degassing_rate), within(0.0, 1e4) => degassing_rate,
+        /// [`[liquid.pressure]`](#liquidpressure)
+        pressure: Pressure = (Pressure::default()), ANY => pressure,
+        /// [`[liquid.viscosity]`](#liquidviscosity)
+        viscosity: ViscositySpec = (ViscositySpec::default()), ANY => viscosity,
+        /// [`[liquid.surface_tension]`](#liquidsurface_tension)
+        surface_tension: SurfaceTensionSpec = (SurfaceTensionSpec::default()), ANY => surface_tension,
+    }
+}
+
+section! {
+    /// `solver = "dfsph"`: divergence-free SPH (Bender & Koschier 2015, 2017), the engine's
+    /// default solver; its defaults are the engine's.
+    pub struct Dfsph ["liquid.pressure"] => PressureSolver::Dfsph as PressureSolver, defaults(c = PressureSolver::default()) {
+        /// The mean relative density error allowed (0.0005 = 0.05 %).
+        max_density_error: f64 = (core_field!(c.clone(), PressureSolver::Dfsph, max_density_error)), above(0.0, 0.1) => max_density_error,
+        /// The mean relative density change per step allowed by the divergence solve.
+        max_divergence_error: f64 = (core_field!(c.clone(), PressureSolver::Dfsph, max_divergence_error)), above(0.0, 0.1) => max_divergence_error,
+        /// Fewest solver iterations; at most `max_iterations`.
+        min_iterations: usize = (core_field!(c.clone(), PressureSolver::Dfsph, min_iterations)), ints(1, 100_000) => min_iterations,
+        /// Most solver iterations.
+        max_iterations: usize = (core_field!(c.clone(), PressureSolver::Dfsph, max_iterations)), ints(1, 100_000) => max_iterations,
+        /// Whether to run the divergence-free solve.
+        divergence_solve: bool = (core_field!(c.clone(), PressureSolver::Dfsph, divergence_solve)), ANY => divergence_solve,
+        /// Whether to warm-start the solves.
+        warm_start: bool = (core_field!(c.clone(), PressureSolver::Dfsph, warm_start)), ANY => warm_start,
+    }
+}
+
+section! {
+    /// `solver = "wcsph"`: weakly compressible SPH with the Tait equation of state.
+    pub struct Wcsph ["liquid.pressure"] => PressureSolver::Wcsph as PressureSolver {
+        /// Numerical speed of sound.
+        speed_of_sound: Speed = 25.0, above(0.0, 1e4) => speed_of_sound,
+        /// Tait exponent.
+        exponent: f64 = 7.0, within(1.0, 10.0) => exponent,
+    }
+}
+
+/// `[liquid.pressure]`: a table tagged by `solver`, holding that solver's fields only.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pressure {
+    Dfsph(Dfsph),
+    Wcsph(Wcsph),
 }
 
 impl Default for Pressure {
     fn default() -> Self {
-        Pressure {
-            solver: SolverName::Dfsph,
-            max_density_error: 5e-4,
-            max_divergence_error: 1e-3,
-            min_iterations: 2,
-            max_iterations: 200,
-            divergence_solve: true,
-            warm_start: true,
-            speed_of_sound: Q::new(25.0),
-            exponent: 7.0,
+        Pressure::Dfsph(Dfsph::default())
+    }
+}
+
+impl Pressure {
+    pub fn solver(&self) -> SolverName {
+        match self {
+            Pressure::Dfsph(_) => SolverName::Dfsph,
+            Pressure::Wcsph(_) => SolverName::Wcsph,
         }
     }
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum ViscosityModel {
-    None,
-    Laminar,
-    Artificial,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ViscositySpec {
-    pub model: ViscosityModel,
-    /// Laminar: kinematic viscosity [m^2/s].
-    pub kinematic: KinViscosity,
-    /// Artificial: Monaghan's alpha.
-    pub alpha: f64,
-    /// Artificial: numerical speed of sound [m/s].
-    pub speed_of_sound: Speed,
-}
-
-impl Default for ViscositySpec {
-    fn default() -> Self {
-        ViscositySpec {
-            model: ViscosityModel::Laminar,
-            kinematic: Q::new(1e-6),
-            alpha: 0.05,
-            speed_of_sound: Q::new(20.0),
+impl crate::declare::ToCore for Pressure {
+    type Core = PressureSolver;
+    fn to_core(&self) -> PressureSolver {
+        match self {
+            Pressure::Dfsph(p) => p.to_core(),
+            Pressure::Wcsph(p) => p.to_core(),
         }
     }
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum SurfaceTensionModel {
-    None,
-    Akinci2013,
+impl Value for Pressure {
+    fn kind(_: &str) -> String {
+        "table".into()
+    }
+    fn read(v: &toml::Value, at: &str, _: &str, r: &mut Reader) -> Option<Self> {
+        let Some(t) = v.as_table() else {
+            r.fail(at, format!("{} is not a table", shown(v)));
+            return None;
+        };
+        let solver = match t.get("solver") {
+            None => SolverName::Dfsph,
+            Some(s) => SolverName::read(s, &join(at, "solver"), "", r)?,
+        };
+        // The other solver's fields are reported as belonging to it, not as unknown.
+        let mut own = t.clone();
+        own.remove("solver");
+        let (mine, other, other_keys): (SolverName, SolverName, &[&str]) = match solver {
+            SolverName::Dfsph => (solver, SolverName::Wcsph, Wcsph::KEYS),
+            SolverName::Wcsph => (solver, SolverName::Dfsph, Dfsph::KEYS),
+        };
+        for k in t.keys() {
+            if other_keys.contains(&k.as_str()) {
+                r.fail(
+                    &join(at, k),
+                    format!(
+                        "`{k}` belongs to solver = \"{}\"; this table has solver = \"{}\", whose fields are {}",
+                        other.name(),
+                        mine.name(),
+                        match mine {
+                            SolverName::Dfsph => Dfsph::KEYS,
+                            SolverName::Wcsph => Wcsph::KEYS,
+                        }
+                        .join(", ")
+                    ),
+                );
+                own.remove(k);
+            }
+        }
+        let own = toml::Value::Table(own);
+        match solver {
+            SolverName::Dfsph => Dfsph::read(&own, at, "", r).map(Pressure::Dfsph),
+            SolverName::Wcsph => Wcsph::read(&own, at, "", r).map(Pressure::Wcsph),
+        }
+    }
+    fn write(&self) -> Option<toml::Value> {
+        let (solver, fields) = match self {
+            Pressure::Dfsph(p) => (SolverName::Dfsph, p.write()),
+            Pressure::Wcsph(p) => (SolverName::Wcsph, p.write()),
+        };
+        let mut t = toml::Table::new();
+        t.insert("solver".into(), toml::Value::String(solver.name().into()));
+        if let Some(toml::Value::Table(f)) = fields {
+            t.extend(f);
+        }
+        Some(toml::Value::Table(t))
+    }
+    fn show(&self, _: &str) -> String {
+        "see below".into()
+    }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SurfaceTensionSpec {
-    pub model: SurfaceTensionModel,
-    /// Akinci et al. 2013's gamma.
-    pub coefficient: f64,
+section! {
+    pub struct ViscositySpec ["liquid.viscosity"], defaults(c = Viscosity::default()) {
+        /// Viscosity model.
+        model: ViscosityModel = (ViscosityModel::Laminar), ANY,
+        /// Laminar: kinematic viscosity ν.
+        kinematic: KinViscosity = (core_field!(c.clone(), Viscosity::Laminar, kinematic)), within(0.0, 10.0),
+        /// Artificial: Monaghan's α.
+        alpha: f64 = 0.05, within(0.0, 10.0),
+        /// Artificial: numerical speed of sound.
+        speed_of_sound: Speed = 20.0, above(0.0, 1e4),
+    }
 }
 
-impl Default for SurfaceTensionSpec {
-    fn default() -> Self {
-        SurfaceTensionSpec {
-            model: SurfaceTensionModel::None,
-            coefficient: 0.0,
+impl crate::declare::ToCore for ViscositySpec {
+    type Core = Viscosity;
+    fn to_core(&self) -> Viscosity {
+        match self.model {
+            ViscosityModel::None => Viscosity::None,
+            ViscosityModel::Laminar => Viscosity::Laminar {
+                kinematic: self.kinematic.si(),
+            },
+            ViscosityModel::Artificial => Viscosity::Artificial {
+                alpha: self.alpha,
+                speed_of_sound: self.speed_of_sound.si(),
+            },
         }
     }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct TimeStep {
-    /// Courant number.
-    pub cfl: f64,
-    /// Largest step [s].
-    pub max: Time,
-    /// Smallest step [s].
-    pub min: Time,
+section! {
+    pub struct SurfaceTensionSpec ["liquid.surface_tension"] {
+        /// Surface tension model (Akinci, Akinci & Teschner 2013).
+        model: SurfaceTensionModel = (SurfaceTensionModel::None), ANY,
+        /// Akinci2013: the γ coefficient.
+        coefficient: f64 = 0.0, within(0.0, 1e3),
+    }
 }
 
-impl Default for TimeStep {
-    fn default() -> Self {
-        TimeStep {
-            cfl: 0.5,
-            max: Q::new(1e-3),
-            min: Q::new(1e-6),
+impl crate::declare::ToCore for SurfaceTensionSpec {
+    type Core = SurfaceTension;
+    fn to_core(&self) -> SurfaceTension {
+        match self.model {
+            SurfaceTensionModel::None => SurfaceTension::None,
+            SurfaceTensionModel::Akinci2013 => SurfaceTension::Akinci2013 {
+                coefficient: self.coefficient,
+            },
         }
     }
 }
 
-#[derive(Clone, Debug, Default, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Domain {
-    /// Particles outside [min, max] are removed [m]; default: the solids' bounds plus a margin.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub min: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub max: Option<[f64; 3]>,
+section! {
+    pub struct TimeStep ["time_step"] => TimeStepParams, defaults(c = TimeStepParams::default()) {
+        /// Courant number: dt = cfl · 0.4 · d / v_max.
+        cfl: f64 = (c.cfl), above(0.0, 1.0) => cfl,
+        /// Largest time step.
+        max: Time = (c.max_dt), above(0.0, 1.0) => max_dt,
+        /// Smallest time step; at most `max`.
+        min: Time = (c.min_dt), above(0.0, 1.0) => min_dt,
+    }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct FluidBlock {
-    pub min: [f64; 3],
-    pub max: [f64; 3],
-    #[serde(default)]
-    pub velocity: [f64; 3],
-    /// Dissolved gas: gas volume (at 1 atm) per liquid volume.
-    #[serde(default)]
-    pub gas: f64,
+section! {
+    pub struct Domain ["domain"] {
+        /// Lower corner; give both corners or neither; min < max on every axis.
+        #[show = "computed"]
+        min: Option<[f64; 3]> ["m"] = None, each(FAR),
+        /// Upper corner.
+        #[show = "computed"]
+        max: Option<[f64; 3]> ["m"] = None, each(FAR),
+    }
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum ShapeName {
-    /// A tank: the inside is [min, max], walls of `wall` thickness outside.
-    Container,
-    /// A solid block [min, max].
-    Box,
-    /// A glass revolved from a profile.
-    Glass,
-    /// A triangle mesh from an OBJ or STL file.
-    Mesh,
+section! {
+    pub struct FluidBlock ["fluid"] => froth_core::params::FluidBlock, defaults(c = ()) {
+        /// Lower corner of the block; min < max on every axis.
+        min: [f64; 3] ["m"] = required, each(FAR) => min,
+        /// Upper corner of the block.
+        max: [f64; 3] ["m"] = required, each(FAR) => max,
+        /// Initial velocity.
+        velocity: [f64; 3] ["m/s"] = ([0.0; 3]), length(1e3) => velocity,
+        /// Dissolved gas of the block's liquid (gas volume at 1 atm per liquid volume); Table 1's initial gas fraction 0.15 is `gas = 0.15`.
+        gas: f64 = 0.0, within(0.0, 10.0) => gas,
+    }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(untagged)]
+/// A glass's outline: a shipped profile's name or (radius, height) points [m].
+#[derive(Clone, Debug, PartialEq)]
 pub enum Profile {
     Named(String),
     Points(Vec<[f64; 2]>),
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum RepeatName {
-    Hold,
-    Loop,
-    Pingpong,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Keyframe {
-    pub time: Time,
-    #[serde(default)]
-    pub position: [f64; 3],
-    /// Rotation as XYZ Euler angles [deg].
-    #[serde(default)]
-    pub rotation: [f64; 3],
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Motion {
-    pub keyframes: Vec<Keyframe>,
-    #[serde(default = "default_repeat")]
-    pub repeat: RepeatName,
-}
-
-fn default_repeat() -> RepeatName {
-    RepeatName::Hold
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Solid {
-    #[serde(default)]
-    pub name: String,
-    pub shape: ShapeName,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub min: Option<[f64; 3]>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max: Option<[f64; 3]>,
-    /// Container wall thickness [m].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub wall: Option<Length>,
-    #[serde(default = "default_true")]
-    pub open_top: bool,
-    /// Glass: a shipped profile name ("mug", "pint") or (radius, height) points [m].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub profile: Option<Profile>,
-    /// Mesh: file path, relative to the scene file.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub file: Option<String>,
-    #[serde(default = "default_one")]
-    pub scale: f64,
-    #[serde(default)]
-    pub position: [f64; 3],
-    /// XYZ Euler angles [deg].
-    #[serde(default)]
-    pub rotation: [f64; 3],
-    #[serde(default)]
-    pub no_slip: bool,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub motion: Option<Motion>,
-}
-
-fn default_true() -> bool {
-    true
-}
-fn default_one() -> f64 {
-    1.0
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum EmitterKind {
-    Pour,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Emitter {
-    #[serde(rename = "type")]
-    pub kind: EmitterKind,
-    pub position: [f64; 3],
-    pub direction: [f64; 3],
-    pub diameter: Length,
-    pub speed: Speed,
-    #[serde(default = "zero_time")]
-    pub start: Time,
-    #[serde(default = "inf_time")]
-    pub stop: Time,
-    /// Dissolved gas of the poured liquid: gas volume (at 1 atm) per liquid volume.
-    #[serde(default)]
-    pub gas: f64,
-}
-
-fn zero_time() -> Time {
-    Q::new(0.0)
-}
-fn inf_time() -> Time {
-    Q::new(1e30)
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum FormatName {
-    Ply,
-    Vtk,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Output {
-    pub formats: Vec<FormatName>,
-}
-
-impl Default for Output {
+impl Default for Profile {
     fn default() -> Self {
-        Output {
-            formats: vec![FormatName::Ply, FormatName::Vtk],
+        Profile::Points(Vec::new())
+    }
+}
+
+impl Value for Profile {
+    fn kind(_: &str) -> String {
+        "string or list of [radius, height], m".into()
+    }
+    fn read(v: &toml::Value, at: &str, _: &str, r: &mut Reader) -> Option<Self> {
+        match v {
+            toml::Value::String(s) => Some(Profile::Named(s.clone())),
+            toml::Value::Array(_) => {
+                let pts: Vec<[f64; 2]> = Value::read(v, at, "m", r)?;
+                Some(Profile::Points(pts))
+            }
+            other => {
+                r.fail(
+                    at,
+                    format!(
+                        "{} is not a profile: a shipped profile's name ({}) or a list of [radius, height] points",
+                        shown(other),
+                        crate::profiles::NAMES.join(", ")
+                    ),
+                );
+                None
+            }
+        }
+    }
+    fn check(&self, _: &Limits, _: &str) -> Result<(), String> {
+        match self {
+            Profile::Named(n) if crate::profiles::named(n).is_none() => Err(format!(
+                "'{n}' is not a shipped profile; allowed: {}",
+                crate::profiles::NAMES.join(", ")
+            )),
+            Profile::Points(p)
+                if p.len() < 3
+                    || p.len() > 100_000
+                    || p.iter().any(|q| {
+                        !(q[0] >= 0.0 && q[0] <= FAR && q[1].abs() <= FAR)
+                    }) =>
+            {
+                Err(format!(
+                    "{} points: a profile needs 3 to 100000 finite [radius, height] points with 0 <= radius <= 1e6 m and |height| <= 1e6 m",
+                    p.len()
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+    fn write(&self) -> Option<toml::Value> {
+        match self {
+            Profile::Named(n) => Some(toml::Value::String(n.clone())),
+            Profile::Points(p) => p.write(),
+        }
+    }
+    fn show(&self, _: &str) -> String {
+        "none".into()
+    }
+    fn allowed(_: &Limits, _: &str) -> String {
+        format!(
+            "{}, or 3 to 100000 points with radius ≥ 0",
+            crate::profiles::NAMES
+                .iter()
+                .map(|n| format!("`\"{n}\"`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    }
+}
+
+section! {
+    pub struct Solid ["solid"] {
+        /// Name, used in messages and by `bubbles.nucleation.solids`; names must differ.
+        #[show = "`\"solid<index>\"`"]
+        name: String = (String::new()), text(100),
+        /// See the per-shape requirements below.
+        shape: ShapeName = required, ANY,
+        /// Container and box: lower corner; min < max on every axis.
+        min: Option<[f64; 3]> ["m"] = None, each(FAR),
+        /// Container and box: upper corner.
+        max: Option<[f64; 3]> ["m"] = None, each(FAR),
+        /// Container: wall thickness.
+        #[show = "kernel support = `support_factor` · r (4 r by default)"]
+        wall: Option<Length> = None, above(0.0, 10.0),
+        /// Container: `false` adds a lid of the same thickness.
+        open_top: bool = true, ANY,
+        /// Glass: the outline to revolve.
+        profile: Option<Profile> = None, ANY,
+        /// Mesh: the triangle mesh, an `.obj` or `.stl` file relative to the scene file's directory; closed, with its triangles facing outward.
+        file: Option<String> = None, text(4096),
+        /// Glass and mesh: multiplies the profile points or the mesh vertices.
+        scale: f64 = 1.0, above(0.0, 1e6),
+        /// Pose: translation. Ignored when `motion` is given.
+        position: [f64; 3] ["m"] = ([0.0; 3]), each(FAR),
+        /// Pose: XYZ Euler angles. Ignored when `motion` is given.
+        rotation: [f64; 3] ["deg"] = ([0.0; 3]), each(FAR),
+        /// `true`: the wall applies `liquid.wall_viscosity`. `false`: free slip.
+        no_slip: bool = false, ANY,
+        /// Scripted motion, see [`[solid.motion]`](#solidmotion).
+        motion: Option<Motion> = None, ANY,
+    }
+}
+
+section! {
+    pub struct Motion ["solid.motion"] => froth_core::solids::motion::Motion, defaults(c = ()) {
+        /// Absolute poses over time, see [`keyframes`](#solidmotionkeyframes); times strictly increasing.
+        keyframes: Vec<Keyframe> = required, count(1, 100_000) => keyframes,
+        /// What happens after the last keyframe.
+        repeat: RepeatName = (Repeat::Hold), ANY => repeat,
+    }
+}
+
+/// XYZ Euler angles [deg] as the rotation R = Rx · Ry · Rz (glam's intrinsic XYZ).
+pub fn euler_deg(r: &[f64; 3]) -> froth_core::DQuat {
+    froth_core::DQuat::from_euler(
+        glam::EulerRot::XYZ,
+        r[0].to_radians(),
+        r[1].to_radians(),
+        r[2].to_radians(),
+    )
+}
+
+section! {
+    pub struct Keyframe ["solid.motion.keyframes"] => froth_core::solids::motion::Keyframe, defaults(c = ()) {
+        /// Time of the keyframe.
+        time: Time = required, within(0.0, 1e6) => time,
+        /// Translation at that time.
+        position: [f64; 3] ["m"] = ([0.0; 3]), each(FAR) => position,
+        /// XYZ Euler angles at that time (same convention as `solid.rotation`).
+        rotation: [f64; 3] ["deg"] = ([0.0; 3]), each(FAR) => rotation (euler_deg),
+    }
+}
+
+section! {
+    pub struct Emitter ["emitter"] => PourParams, defaults(c = ()) {
+        /// Emitter kind.
+        #[key = "type"]
+        kind: EmitterKind = required, ANY,
+        /// Centre of the nozzle disk.
+        position: [f64; 3] ["m"] = required, each(FAR) => position,
+        /// Direction of the stream (normalised by froth).
+        direction: [f64; 3] = required, direction(FAR) => direction,
+        /// Nozzle diameter D; at least two particle spacings (4 r).
+        diameter: Length = required, above(0.0, 10.0) => diameter,
+        /// Speed of the stream.
+        speed: Speed = required, above(0.0, 1e3) => speed,
+        /// Time the stream starts.
+        start: Time = 0.0, within(0.0, 1e6) => start,
+        /// Time the stream stops (the default: never). It pours while start ≤ t < stop; stop > start.
+        stop: Time = 1e30, within(0.0, 1e30) => stop,
+        /// Dissolved gas of the poured liquid (gas volume at 1 atm per liquid volume).
+        gas: f64 = 0.0, within(0.0, 10.0) => gas,
+    }
+}
+
+section! {
+    pub struct Output ["output"] {
+        /// Frame files. `ply` writes `liquid_NNNNN.ply`. `vtk` writes `liquid_NNNNN.vtu`, indexed by `liquid.pvd`. With `[bubbles]`, also `bubbles_NNNNN.ply` / `.vtu` (indexed by `bubbles.pvd`).
+        formats: Vec<FormatName> = (vec![FormatName::Ply, FormatName::Vtk]), count(1, 2),
+    }
+}
+
+section! {
+    pub struct Render ["render"] {
+        /// Materials of the liquid, its bubbles and its foam. `froth render --look` overrides it.
+        look: LookName = (LookName::Water), ANY,
+        /// Named cameras, see [`[[render.camera]]`](#rendercamera); the first is the default. None: a side view framing the solids.
+        camera: Vec<Camera> = (Vec::new()), count(0, 100),
+    }
+}
+
+section! {
+    /// A pinhole camera.
+    pub struct Camera ["render.camera"] {
+        /// The name for `--camera`; names must differ. `froth render --camera NAME` writes to `render-NAME/`; without `--camera` (the first camera) to `render/`.
+        name: String = required, Limits::FileName,
+        /// Where the camera is.
+        position: [f64; 3] ["m"] = required, each(FAR),
+        /// The point it looks at (the image centre); not `position`.
+        target: [f64; 3] ["m"] = required, each(FAR),
+        /// Which way is up in the image; not zero, not along the view.
+        up: [f64; 3] = ([0.0, 0.0, 1.0]), each(FAR),
+        /// Horizontal field of view.
+        fov: f64 ["deg"] = 30.0, above(0.0, 170.0),
+    }
+}
+
+section! {
+    pub struct Drag ["bubbles.drag"], defaults(c = BubbleParams::default().drag) {
+        /// `cleary2008`: eqs. (4)-(6), with the fluid's density in eq. (6) and the projected area.
+        law: DragName = (DragName::Cleary2008), ANY,
+        /// C_d of eq. (6).
+        coefficient: f64 = (core_field!(c.clone(), DragLaw::Cleary2008, coefficient)), above(0.0, 100.0),
+        /// Where eq. (5) gives way to eq. (6). The default makes the drag continuous; the paper prints 1, where the drag drops 24 / C_d-fold.
+        #[show = "24 / `coefficient`"]
+        switch_reynolds: Option<f64> = None, within(0.0, 1e9),
+    }
+}
+
+impl crate::declare::ToCore for Drag {
+    type Core = DragLaw;
+    fn to_core(&self) -> DragLaw {
+        match self.law {
+            DragName::Cleary2008 => DragLaw::Cleary2008 {
+                coefficient: self.coefficient,
+                switch_reynolds: self.switch_reynolds.unwrap_or(24.0 / self.coefficient),
+            },
+            DragName::SchillerNaumann => DragLaw::SchillerNaumann,
+            DragName::TomiyamaContaminated => DragLaw::TomiyamaContaminated,
         }
     }
 }
 
-/// Materials of the liquid and its bubbles in a render.
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum LookName {
-    /// Clear amber beer, white head.
-    Ale,
-    /// Near-black opaque beer, cream head.
-    Stout,
-    /// Pale straw wine, fine white bubbles.
-    Champagne,
-    /// Clear water, white foam.
-    Water,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Render {
-    pub look: LookName,
-    /// Named cameras; the first is the default. None: a side view framing the solids.
-    pub camera: Vec<Camera>,
-}
-
-impl Default for Render {
-    fn default() -> Self {
-        Render {
-            look: LookName::Water,
-            camera: Vec::new(),
-        }
+section! {
+    pub struct Nucleation ["bubbles.nucleation"] => NucleationParams, defaults(c = BubbleParams::default().nucleation) {
+        /// Nucleation sites per area of solid surface, placed at random (seeded). Table 1's "5 per cm³" read per area.
+        site_density: AreaDensity = (c.site_density), within(0.0, 1e9) => site_density,
+        /// Smallest radius of a released bubble; radii are drawn uniformly in [min_radius, max_radius].
+        min_radius: Length = (c.min_radius), within(1e-6, 0.1) => min_radius,
+        /// Largest radius of a released bubble; at least `min_radius`.
+        max_radius: Length = (c.max_radius), within(1e-6, 0.1) => max_radius,
+        /// The solids (by name) that carry sites; empty: all.
+        solids: Vec<String> = (c.solids), count(0, 10_000) => solids,
     }
 }
 
-/// A pinhole camera [m]; `fov` is the horizontal field of view [deg].
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Camera {
-    pub name: String,
-    pub position: [f64; 3],
-    pub target: [f64; 3],
-    #[serde(default = "default_up")]
-    pub up: [f64; 3],
-    #[serde(default = "default_fov")]
-    pub fov: f64,
-}
-
-fn default_up() -> [f64; 3] {
-    [0.0, 0.0, 1.0]
-}
-
-fn default_fov() -> f64 {
-    30.0
-}
-
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum DragName {
-    /// Eqs. (4)-(6) of the paper.
-    Cleary2008,
-    SchillerNaumann,
-    TomiyamaContaminated,
-}
-
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Drag {
-    pub law: DragName,
-    /// cleary2008: the constant drag coefficient C_d of eq. (6).
-    pub coefficient: f64,
-    /// cleary2008: Reynolds number where eq. (5) gives way to eq. (6); default 24 / C_d, where
-    /// both give the same force (the paper prints 1).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub switch_reynolds: Option<f64>,
-}
-
-impl Default for Drag {
-    fn default() -> Self {
-        Drag {
-            law: DragName::Cleary2008,
-            coefficient: 0.2,
-            switch_reynolds: None,
-        }
+section! {
+    /// Releases bubbles at random in a box (the tank bottom of Fig. 3).
+    pub struct BubbleSourceSpec ["bubbles.source"] => BubbleSource, defaults(c = ()) {
+        /// Lower corner of the box; min < max on every axis, inside the domain.
+        min: [f64; 3] ["m"] = required, each(FAR) => min,
+        /// Upper corner of the box.
+        max: [f64; 3] ["m"] = required, each(FAR) => max,
+        /// Bubbles per second.
+        rate: Frequency = required, within(0.0, 1e9) => rate,
+        /// Smallest radius (uniform in [min_radius, max_radius]).
+        min_radius: Length = required, within(1e-6, 0.1) => min_radius,
+        /// Largest radius; at least `min_radius`.
+        max_radius: Length = required, within(1e-6, 0.1) => max_radius,
+        /// When it starts releasing.
+        start: Time = 0.0, within(0.0, 1e6) => start,
+        /// When it stops (the default: never); stop > start.
+        stop: Time = 1e30, within(0.0, 1e30) => stop,
     }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Nucleation {
-    /// Sites per area of solid surface [1/m^2]; 0 = none.
-    pub site_density: AreaDensity,
-    /// Radius of nucleated bubbles, drawn uniformly in [min_radius, max_radius] [m].
-    pub min_radius: Length,
-    pub max_radius: Length,
-    /// Solids (by name) that carry sites; empty = all.
-    pub solids: Vec<String>,
-}
-
-impl Default for Nucleation {
-    fn default() -> Self {
-        let c = froth_core::params::BubbleParams::default().nucleation;
-        Nucleation {
-            site_density: Q::new(c.site_density),
-            min_radius: Q::new(c.min_radius),
-            max_radius: Q::new(c.max_radius),
-            solids: c.solids,
-        }
+section! {
+    pub struct Bubbles ["bubbles"] => BubbleParams, defaults(c = BubbleParams::default()) {
+        /// `false` keeps the table but simulates no bubbles.
+        enabled: bool = true, ANY,
+        /// Table 1 "bubble growth": wet bubbles absorb dissolved gas at 4 π r D (G - G_sat).
+        growth: bool = (c.growth), ANY => growth,
+        /// Gas in a bubble (CO₂ at 1 atm, 20 °C).
+        gas_density: Density = (c.gas_density), above(0.0, 1e4) => gas_density,
+        /// The liquid's physical viscosity, seen by the drag (beer: about 1.5 mPa s). Not the SPH `liquid.viscosity`.
+        liquid_viscosity: DynViscosity = (c.liquid_viscosity), above(0.0, 1e4) => liquid_viscosity,
+        /// The liquid's surface tension (Tomiyama drag).
+        surface_tension: Stiffness = (c.surface_tension), above(0.0, 10.0) => surface_tension,
+        /// Air around bubbles out of the liquid.
+        air_density: Density = (c.air_density), within(0.0, 1e4) => air_density,
+        /// The air's viscosity.
+        air_viscosity: DynViscosity = (c.air_viscosity), above(0.0, 1e4) => air_viscosity,
+        /// [`[bubbles.drag]`](#bubblesdrag)
+        drag: Drag = (Drag::default()), ANY => drag,
+        /// Added-mass coefficient: the displaced fluid's share of a bubble's inertia.
+        added_mass: f64 = (c.added_mass), within(0.0, 10.0) => added_mass,
+        /// Table 1 "collision coefficient": restitution of a normal collision; sets the dashpot.
+        restitution: f64 = (c.restitution), above(0.0, 1.0) => restitution,
+        /// Spring of eq. (1) in compression (a floor, see `overlap_limit`).
+        collision_stiffness: Stiffness = (c.collision_stiffness), above(0.0, 1e6) => collision_stiffness,
+        /// Spring of eq. (7) in tension between bonded dry bubbles.
+        cohesion_stiffness: Stiffness = (c.cohesion_stiffness), within(0.0, 1e6) => cohesion_stiffness,
+        /// Contacts are stiff enough that a bubble pressed by its own buoyancy overlaps at most this fraction of its radius; 0: the stiffnesses as set.
+        overlap_limit: f64 = (c.overlap_limit), within(0.0, 1.0) => overlap_limit,
+        /// Spring tension at which a dry-foam bond breaks. High: rigid head; low: free-flowing foam.
+        bond_strength: Force = (c.bond_strength), within(0.0, 1e3) => bond_strength,
+        /// Liquid in a dry bubble's films per bubble volume: the foam's weight and inertia.
+        foam_liquid_fraction: f64 = (c.foam_liquid_fraction), within(0.0, 1.0) => foam_liquid_fraction,
+        /// Dry bubbles bond to walls too (the head sticks to the glass).
+        wall_cohesion: bool = (c.wall_cohesion), ANY => wall_cohesion,
+        /// Per touching pair: probability 1 - exp(-rate dt) per step of merging.
+        coalescence_rate: Frequency = (c.coalescence_rate), within(0.0, 1e6) => coalescence_rate,
+        /// Per touching pair: the larger bubble splits in two.
+        splitting_rate: Frequency = (c.splitting_rate), within(0.0, 1e6) => splitting_rate,
+        /// No split makes daughters smaller than this.
+        min_split_radius: Length = (c.min_split_radius), above(0.0, 1.0) => min_split_radius,
+        /// Dry bubbles burst with this half-life; 0: never (Table 1's 0.0).
+        burst_half_life: Time = (c.burst_half_life), within(0.0, 1e9) => burst_half_life,
+        /// A wet bubble turns dry where the liquid fraction at its centre falls below this.
+        dry_below: f64 = (c.dry_below), above(0.0, 1.0) => dry_below,
+        /// A dry bubble turns wet above this (hysteresis); at least `dry_below`.
+        wet_above: f64 = (c.wet_above), within(0.0, 1.5) => wet_above,
+        /// The drag's reaction acts on the liquid (momentum conserving).
+        two_way_coupling: bool = (c.two_way_coupling), ANY => two_way_coupling,
+        /// Richardson-Zaki exponent n of hindered drag in swarms, drag × (1 - α)^(1 - n); 0: off.
+        hindered_exponent: f64 = (c.hindered_exponent), within(0.0, 10.0) => hindered_exponent,
+        /// [`[bubbles.nucleation]`](#bubblesnucleation)
+        nucleation: Nucleation = (Nucleation::default()), ANY => nucleation,
+        /// [`[[bubbles.source]]`](#bubblessource)
+        source: Vec<BubbleSourceSpec> = (Vec::new()), count(0, 10_000) => sources,
     }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct BubbleSourceSpec {
-    pub min: [f64; 3],
-    pub max: [f64; 3],
-    /// Bubbles per second.
-    pub rate: Frequency,
-    pub min_radius: Length,
-    pub max_radius: Length,
-    #[serde(default = "zero_time")]
-    pub start: Time,
-    #[serde(default = "inf_time")]
-    pub stop: Time,
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::declare::ToCore;
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Bubbles {
-    pub enabled: bool,
-    /// Table 1 "bubble growth": bubbles absorb dissolved gas.
-    pub growth: bool,
-    /// Gas density in a bubble [kg/m^3].
-    pub gas_density: Density,
-    /// The liquid's physical viscosity, seen by the drag [Pa s].
-    pub liquid_viscosity: DynViscosity,
-    /// The liquid's surface tension [N/m] (Tomiyama drag).
-    pub surface_tension: Stiffness,
-    pub air_density: Density,
-    pub air_viscosity: DynViscosity,
-    pub drag: Drag,
-    /// Added-mass coefficient (0.5 for a sphere).
-    pub added_mass: f64,
-    /// Table 1 "collision coefficient": the coefficient of restitution.
-    pub restitution: f64,
-    pub collision_stiffness: Stiffness,
-    pub cohesion_stiffness: Stiffness,
-    /// Contacts stiff enough that a bubble pressed by its own buoyancy overlaps at most this
-    /// fraction of its radius; 0 = the stiffnesses as set.
-    pub overlap_limit: f64,
-    /// Tension at which a dry-foam bond breaks [N].
-    pub bond_strength: Force,
-    /// Liquid in a dry bubble's films per bubble volume (weight and inertia of the foam).
-    pub foam_liquid_fraction: f64,
-    pub wall_cohesion: bool,
-    /// Per-contact rates [1/s].
-    pub coalescence_rate: Frequency,
-    pub splitting_rate: Frequency,
-    pub min_split_radius: Length,
-    /// Half-life of dry bubbles [s]; 0 = never burst.
-    pub burst_half_life: Time,
-    /// Liquid fraction below which a bubble turns dry, and above which it turns wet again.
-    pub dry_below: f64,
-    pub wet_above: f64,
-    pub two_way_coupling: bool,
-    /// Richardson-Zaki exponent of hindered drag; 0 = off.
-    pub hindered_exponent: f64,
-    pub nucleation: Nucleation,
-    pub source: Vec<BubbleSourceSpec>,
-}
-
-impl Default for Bubbles {
-    fn default() -> Self {
-        let c = froth_core::params::BubbleParams::default();
-        Bubbles {
-            enabled: true,
-            growth: c.growth,
-            gas_density: Q::new(c.gas_density),
-            liquid_viscosity: Q::new(c.liquid_viscosity),
-            surface_tension: Q::new(c.surface_tension),
-            air_density: Q::new(c.air_density),
-            air_viscosity: Q::new(c.air_viscosity),
-            drag: Drag::default(),
-            added_mass: c.added_mass,
-            restitution: c.restitution,
-            collision_stiffness: Q::new(c.collision_stiffness),
-            cohesion_stiffness: Q::new(c.cohesion_stiffness),
-            overlap_limit: c.overlap_limit,
-            bond_strength: Q::new(c.bond_strength),
-            foam_liquid_fraction: c.foam_liquid_fraction,
-            wall_cohesion: c.wall_cohesion,
-            coalescence_rate: Q::new(c.coalescence_rate),
-            splitting_rate: Q::new(c.splitting_rate),
-            min_split_radius: Q::new(c.min_split_radius),
-            burst_half_life: Q::new(c.burst_half_life),
-            dry_below: c.dry_below,
-            wet_above: c.wet_above,
-            two_way_coupling: c.two_way_coupling,
-            hindered_exponent: c.hindered_exponent,
-            nucleation: Nucleation::default(),
-            source: Vec::new(),
-        }
+    /// Where the scene's default is the engine's, building the default gives the engine's
+    /// default (the enum variants included).
+    #[test]
+    fn defaults_build_to_the_engines_defaults() {
+        let l = Liquid::default().to_core();
+        let c = LiquidParams::default();
+        assert_eq!(format!("{l:?}"), format!("{c:?}"));
+        assert_eq!(Pressure::default().to_core(), PressureSolver::default());
+        assert_eq!(ViscositySpec::default().to_core(), Viscosity::default());
+        assert_eq!(Drag::default().to_core(), BubbleParams::default().drag);
+        let b = Bubbles::default().to_core();
+        assert_eq!(format!("{b:?}"), format!("{:?}", BubbleParams::default()));
+        let t = TimeStep::default().to_core();
+        assert_eq!(format!("{t:?}"), format!("{:?}", TimeStepParams::default()));
+        let w = WorldParams::default();
+        let s = Simulation::default();
+        assert_eq!((s.gravity, s.seed, s.sort_interval), (w.gravity.to_array(), w.seed, w.sort_interval));
     }
 }
