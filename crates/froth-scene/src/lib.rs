@@ -386,6 +386,15 @@ fn set_in(
                 t.insert(part.to_string(), value);
                 return Ok(());
             }
+            if !t.contains_key(*part) && parts[k + 1].parse::<usize>().is_ok() {
+                // `emitter.3.speed` on a scene without emitters: an index, not a new table.
+                return Err(format!(
+                    "'{}' has no entry {}: the scene has no '{}' list to index",
+                    parts[..=k].join("."),
+                    parts[k + 1],
+                    parts[..=k].join(".")
+                ));
+            }
             let next = t
                 .entry(part.to_string())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));

@@ -630,8 +630,8 @@ impl<T: Value> Value for Option<T> {
 impl<T: Value> Value for Vec<T> {
     fn kind(unit: &str) -> String {
         let inner = T::kind(unit);
-        if inner == "table" {
-            "list of tables".into()
+        if inner == "table" || inner == "string" {
+            format!("list of {inner}s")
         } else {
             format!("list of {inner}")
         }
@@ -773,7 +773,7 @@ macro_rules! names {
                 format!("`\"{}\"`", self.name())
             }
             fn allowed(_: &$crate::value::Limits, _: &str) -> String {
-                match Self::NAMES.len() { 1 => "that one".into(), 2 => "those two".into(), 3 => "those three".into(), _ => "those".into() }
+                match Self::NAMES.len() { 1 => "that one".into(), 2 => "those two".into(), 3 => "those three".into(), 4 => "those four".into(), _ => "those".into() }
             }
         }
     };
