@@ -214,7 +214,11 @@ fn corner(w: &str, line: usize, n_v: usize, n_vt: usize, n_vn: usize) -> Result<
             continue;
         }
         let count = [n_v, n_vt, n_vn][k];
-        let what = ["vertex", "texture coordinate", "normal"][k];
+        let (what, whats) = [
+            ("vertex", "vertices"),
+            ("texture coordinate", "texture coordinates"),
+            ("normal", "normals"),
+        ][k];
         let i: i64 = p.parse().map_err(|_| {
             format!("line {line}: '{p}' in '{w}' is not an index")
         })?;
@@ -228,8 +232,8 @@ fn corner(w: &str, line: usize, n_v: usize, n_vt: usize, n_vn: usize) -> Result<
         };
         if idx < 0 || idx >= count as i64 {
             return Err(format!(
-                "line {line}: {what} index {i} is out of range; {count} {what}{} defined so far (indices start at 1, or count back from -1)",
-                if count == 1 { " is" } else { "s are" }
+                "line {line}: {what} index {i} is out of range; {count} {} defined so far (indices start at 1, or count back from -1)",
+                if count == 1 { format!("{what} is") } else { format!("{whats} are") }
             ));
         }
         out[k] = idx as usize;

@@ -42,6 +42,7 @@ fn docs_list_exactly_the_declared_fields() {
     let (now, found) = regenerate(&doc, &blocks);
     if std::env::var_os("FROTH_BLESS").is_some() {
         std::fs::write(doc_path(), &now).expect("write the docs");
+        return;
     }
     // Every declared table is in the docs, once.
     for (marker, _) in &blocks {
