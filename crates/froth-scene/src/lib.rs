@@ -223,7 +223,7 @@ pub fn load_str(
     }
 }
 
-/// Applies the preset, the `[preview]` overrides (with `preview`) and `overrides` to a parsed
+/// Applies the `[preview]` overrides (with `preview`), `overrides` and the preset to a parsed
 /// scene, reads and checks it: the scene if it has no problems, each solid's mesh, the
 /// problems.
 fn resolve(
@@ -234,19 +234,6 @@ fn resolve(
     preview: bool,
 ) -> (Option<Scene>, Vec<Option<Mesh>>, Vec<Problem>) {
     let mut r = value::Reader::new(text);
-    if let Some(v) = table.get("preset").cloned() {
-        match v.as_str().and_then(presets::named) {
-            Some(preset) => merge_under(&mut table, &preset),
-            None => r.fail(
-                "preset",
-                format!(
-                    "{} is not a shipped parameter set; allowed: {}",
-                    value::shown(&v),
-                    presets::NAMES.join(", ")
-                ),
-            ),
-        }
-    }
     if preview {
         if let Some(toml::Value::Table(p)) = table.get("preview").cloned() {
             for (k, v) in p {
@@ -268,6 +255,21 @@ fn resolve(
                 message: format!("--set {k}={v}: {m}"),
                 line: None,
             });
+        }
+    }
+    // The preset last: it only fills what is not set, so the file and the overrides win, and
+    // an override of `preset` itself is the set used (and checked).
+    if let Some(v) = table.get("preset").cloned() {
+        match v.as_str().and_then(presets::named) {
+            Some(preset) => merge_under(&mut table, &preset),
+            None => r.fail(
+                "preset",
+                format!(
+                    "{} is not a shipped parameter set; allowed: {}",
+                    value::shown(&v),
+                    presets::NAMES.join(", ")
+                ),
+            ),
         }
     }
     let scene = Scene::read(&toml::Value::Table(table), "", "", &mut r).unwrap_or_default();

@@ -358,6 +358,21 @@ fn parse_stl_ascii(data: &[u8]) -> Result<Vec<[[f32; 3]; 3]>, String> {
 /// What is wrong with a mesh as a solid (empty: nothing). `scale` multiplies its vertices.
 pub fn closed_outward(m: &Mesh, scale: f64) -> Vec<String> {
     let mut wrong = Vec::new();
+    // The readers never make such a mesh; a mesh built otherwise is reported, not indexed.
+    if let Some((k, t)) = m
+        .triangles
+        .iter()
+        .enumerate()
+        .find(|(_, t)| t.iter().any(|&i| i as usize >= m.vertices.len()))
+    {
+        wrong.push(format!(
+            "triangle {} refers to vertex {:?}; the mesh has {} vertices",
+            k + 1,
+            t,
+            m.vertices.len()
+        ));
+        return wrong;
+    }
     // Corners with the same coordinates are one vertex whatever their index (an OBJ corner with
     // another normal, an STL's -0.0 and 0.0).
     let mut weld: HashMap<[u64; 3], u32> = HashMap::new();

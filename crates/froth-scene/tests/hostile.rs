@@ -393,3 +393,20 @@ fn mesh_readers_agree_with_the_former_ones() {
     assert_eq!(ours.vertices.iter().map(|v| v.to_array()).collect::<Vec<_>>(), verts);
     assert_eq!(ours.triangles, tris);
 }
+
+/// Found by the fuzzer: a `[preview]` entry (or `--set`) for `preset` was applied after the
+/// preset had been merged, so "0 " passed check and the run's resolved scene did not load.
+#[test]
+fn preset_set_by_an_override_is_checked_and_used() {
+    let text = format!("preset = \"paper\"\n{GOOD}\n[preview]\n\"preset\" = \"0 \"\n");
+    let e = froth_scene::load_str(&text, &data_dir().join("test.toml"), &[], true).unwrap_err();
+    let p: Vec<_> = e.problems.iter().filter(|p| p.field == "preset").collect();
+    assert_eq!(p.len(), 1, "{e}");
+    assert_eq!(p[0].message, "\"0 \" is not a shipped parameter set; allowed: paper");
+    let p = problem_at(load_set(GOOD, &[("preset", "nope")]), "preset");
+    assert_eq!(p.message, "\"nope\" is not a shipped parameter set; allowed: paper");
+    // The set named by the override is the one merged, under what the file and overrides set.
+    let l = load_set(GOOD, &[("preset", "paper"), ("bubbles.restitution", "0.5")]).unwrap();
+    let b = l.scene.bubbles.as_ref().expect("the paper set's bubbles");
+    assert_eq!((b.restitution, l.scene.liquid.gas_diffusivity.si()), (0.5, 5e-6));
+}
