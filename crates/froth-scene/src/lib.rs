@@ -259,18 +259,13 @@ fn resolve(
     }
     // The preset last: it only fills what is not set, so the file and the overrides win, and
     // an override of `preset` itself is the set used (and checked).
-    if let Some(v) = table.get("preset").cloned() {
-        match v.as_str().and_then(presets::named) {
-            Some(preset) => merge_under(&mut table, &preset),
-            None => r.fail(
-                "preset",
-                format!(
-                    "{} is not a shipped parameter set; allowed: {}",
-                    value::shown(&v),
-                    presets::NAMES.join(", ")
-                ),
-            ),
-        }
+    // (A preset that is not a shipped one is reported where the field is read.)
+    if let Some(preset) = table
+        .get("preset")
+        .and_then(|v| v.as_str())
+        .and_then(presets::named)
+    {
+        merge_under(&mut table, &preset);
     }
     let scene = Scene::read(&toml::Value::Table(table), "", "", &mut r).unwrap_or_default();
     let meshes = validate::check(&scene, dir, &mut r);

@@ -115,7 +115,7 @@ section! {
         description: String = (String::new()), text(2000),
         /// A shipped parameter set merged under the file: every field it sets that the file does not. `"paper"` is Table 1 of the paper (`crates/froth-scene/presets/paper.toml`; readings in `docs/design/carbonation.md`). `--set` and `[preview]` still win.
         #[show = "none"]
-        preset: Option<String> = None, text(100),
+        preset: Option<String> = None, Limits::OneOf(crate::presets::NAMES, "a shipped parameter set"),
         /// [`[simulation]`](#simulation)
         simulation: Simulation = (Simulation::default()), ANY,
         /// [`[liquid]`](#liquid)

@@ -34,6 +34,8 @@ pub enum Limits {
     Count { min: usize, max: usize },
     /// Text of at most `max` characters.
     Text { max: usize },
+    /// One of these names, of what (for messages: "a shipped parameter set").
+    OneOf(&'static [&'static str], &'static str),
     /// A name that becomes part of a file or directory name (`out/NAME`, `render-NAME/`): at
     /// most 100 characters, no `/`, `\\` or control characters, not starting with `.` (so it
     /// cannot lead out of its directory).
@@ -119,6 +121,11 @@ impl Limits {
                 (a, b) => format!("{a} to {b} entries"),
             },
             Limits::Text { max } => format!("at most {max} characters"),
+            Limits::OneOf(names, _) => names
+                .iter()
+                .map(|n| format!("`\"{n}\"`"))
+                .collect::<Vec<_>>()
+                .join(", "),
             Limits::FileName => {
                 "at most 100 characters; no `/`, `\\` or control characters; not starting with `.`".into()
             }
@@ -510,6 +517,11 @@ impl Value for String {
                 "the text has {} characters; allowed {}",
                 self.chars().count(),
                 limits.describe("")
+            )),
+            Limits::OneOf(names, what) if !names.contains(&self.as_str()) => Err(format!(
+                "{} is not {what}; allowed: {}",
+                shown(&toml::Value::String(self.clone())),
+                names.join(", ")
             )),
             Limits::FileName => {
                 let ok = self.chars().count() <= 100
