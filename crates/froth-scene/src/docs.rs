@@ -52,19 +52,39 @@ pub fn tables() -> Vec<(&'static str, &'static str, Vec<FieldDoc>)> {
         ("liquid.pressure", "liquid.pressure", vec![solver]),
         ("liquid.pressure dfsph", Dfsph::TABLE, Dfsph::fields()),
         ("liquid.pressure wcsph", Wcsph::TABLE, Wcsph::fields()),
-        ("liquid.viscosity", ViscositySpec::TABLE, ViscositySpec::fields()),
-        ("liquid.surface_tension", SurfaceTensionSpec::TABLE, SurfaceTensionSpec::fields()),
+        (
+            "liquid.viscosity",
+            ViscositySpec::TABLE,
+            ViscositySpec::fields(),
+        ),
+        (
+            "liquid.surface_tension",
+            SurfaceTensionSpec::TABLE,
+            SurfaceTensionSpec::fields(),
+        ),
         ("time_step", TimeStep::TABLE, TimeStep::fields()),
         ("domain", Domain::TABLE, Domain::fields()),
         ("fluid", FluidBlock::TABLE, FluidBlock::fields()),
         ("solid", Solid::TABLE, Solid::fields()),
         ("solid.motion", Motion::TABLE, Motion::fields()),
-        ("solid.motion.keyframes", Keyframe::TABLE, Keyframe::fields()),
+        (
+            "solid.motion.keyframes",
+            Keyframe::TABLE,
+            Keyframe::fields(),
+        ),
         ("emitter", Emitter::TABLE, Emitter::fields()),
         ("bubbles", Bubbles::TABLE, Bubbles::fields()),
         ("bubbles.drag", Drag::TABLE, Drag::fields()),
-        ("bubbles.nucleation", Nucleation::TABLE, Nucleation::fields()),
-        ("bubbles.source", BubbleSourceSpec::TABLE, BubbleSourceSpec::fields()),
+        (
+            "bubbles.nucleation",
+            Nucleation::TABLE,
+            Nucleation::fields(),
+        ),
+        (
+            "bubbles.source",
+            BubbleSourceSpec::TABLE,
+            BubbleSourceSpec::fields(),
+        ),
         ("output", Output::TABLE, Output::fields()),
         ("render", Render::TABLE, Render::fields()),
         ("render.camera", Camera::TABLE, Camera::fields()),
@@ -116,7 +136,8 @@ pub fn units_table() -> String {
         units::<AngleDim>(),
     ];
     let all = tables();
-    let mut out = String::from("| dimension | fields | units accepted (first = SI) |\n|---|---|---|\n");
+    let mut out =
+        String::from("| dimension | fields | units accepted (first = SI) |\n|---|---|---|\n");
     for (name, list) in dims {
         let fields: Vec<String> = all
             .iter()
@@ -138,7 +159,12 @@ pub fn units_table() -> String {
             fields.join(", ")
         };
         let us: Vec<String> = list.iter().map(|(u, _)| format!("`{u}`")).collect();
-        out.push_str(&format!("| {} | {} | {} |\n", cell(name), fields, us.join(", ")));
+        out.push_str(&format!(
+            "| {} | {} | {} |\n",
+            cell(name),
+            fields,
+            us.join(", ")
+        ));
     }
     out
 }

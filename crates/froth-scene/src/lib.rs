@@ -1,8 +1,14 @@
 //! froth-scene: scene files (TOML, SI units) to engine parameters.
 //!
-//! `load` reads a file, applies the `[preview]` overrides and `--set KEY=VALUE` overrides,
-//! checks every field and reports every problem it finds with the file, the field, the value
-//! and what is allowed; `build` turns a checked scene into `froth_core::params::WorldParams`.
+//! `load` reads a file (a regular file of at most 16 MiB), applies the `[preview]` overrides,
+//! the `--set KEY=VALUE` overrides and then the preset, reads every field against its
+//! declaration (`schema.rs`: type, unit, range), runs the cross-field checks (`validate.rs`),
+//! reads and checks the mesh files (`mesh.rs`) and works out the domain as `build` does, and
+//! reports every problem it finds with the file, the field, the value, what is allowed and the
+//! line; `build` turns a checked scene into `froth_core::params::WorldParams`.
+
+// Checks are written `!(a < b)` on purpose: NaN fails them, where `a >= b` would let it pass.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod declare;
 pub mod docs;
@@ -11,7 +17,7 @@ pub mod presets;
 pub mod profiles;
 pub mod schema;
 pub mod units;
-pub mod validate;
+mod validate;
 pub mod value;
 
 use declare::ToCore;
@@ -135,7 +141,9 @@ pub fn load(
             file: file.clone(),
             problems: vec![Problem {
                 field: String::new(),
-                message: format!("not UTF-8 text: byte {at} is not valid UTF-8 (a scene file is TOML text)"),
+                message: format!(
+                    "not UTF-8 text: byte {at} is not valid UTF-8 (a scene file is TOML text)"
+                ),
                 line: Some(line),
             }],
         }
@@ -162,7 +170,9 @@ fn preview_line(text: &str, key: &str) -> Option<usize> {
             in_preview = t.trim_start_matches('[').starts_with("preview");
             continue;
         }
-        if in_preview && (t.starts_with(&quoted) || t.starts_with(&format!("'{key}'")) || t.starts_with(key)) {
+        if in_preview
+            && (t.starts_with(&quoted) || t.starts_with(&format!("'{key}'")) || t.starts_with(key))
+        {
             return Some(n + 1);
         }
     }
@@ -203,8 +213,15 @@ pub fn load_str(
     if !preview && has_preview {
         let (_, _, with) = resolve(table, text, &dir, overrides, true);
         for p in with {
-            if !problems.iter().any(|q| q.field == p.field && q.message == p.message) {
-                let key = p.field.strip_prefix("preview.").unwrap_or(&p.field).to_string();
+            if !problems
+                .iter()
+                .any(|q| q.field == p.field && q.message == p.message)
+            {
+                let key = p
+                    .field
+                    .strip_prefix("preview.")
+                    .unwrap_or(&p.field)
+                    .to_string();
                 problems.push(Problem {
                     line: preview_line(text, &key).or(p.line),
                     message: format!("with --preview: {}", p.message),
@@ -305,7 +322,8 @@ fn grid_cells(w: &WorldParams) -> Option<Problem> {
     let n = dims[0]
         .checked_mul(dims[1])
         .and_then(|v| v.checked_mul(dims[2]));
-    let fits = matches!(n, Some(n) if n <= froth_nsearch::MAX_CELLS) && dims.iter().all(|&d| d <= 1 << 21);
+    let fits =
+        matches!(n, Some(n) if n <= froth_nsearch::MAX_CELLS) && dims.iter().all(|&d| d <= 1 << 21);
     (!fits).then(|| Problem {
         field: "domain".into(),
         message: format!(

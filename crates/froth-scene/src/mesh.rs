@@ -73,10 +73,7 @@ pub fn load(path: &Path) -> Result<Mesh, String> {
         .unwrap_or("")
         .to_ascii_lowercase();
     if ext != "obj" && ext != "stl" {
-        return Err(format!(
-            "'{}' is not an .obj or .stl file",
-            path.display()
-        ));
+        return Err(format!("'{}' is not an .obj or .stl file", path.display()));
     }
     let data = read_capped(path, MAX_MESH_BYTES, "a mesh file")?;
     let mesh = if ext == "obj" {
@@ -169,11 +166,7 @@ pub fn parse_obj(data: &[u8]) -> Result<Mesh, String> {
             }
             Some("vt") => n_vt += 1,
             Some("vn") => n_vn += 1,
-            Some("o") | Some("g") => {
-                if !faces.is_empty() {
-                    flush(&mut faces, &pos, &mut out);
-                }
-            }
+            Some("o") | Some("g") if !faces.is_empty() => flush(&mut faces, &pos, &mut out),
             Some("f") => {
                 let mut face = Vec::new();
                 for w in words {
@@ -198,7 +191,13 @@ pub fn parse_obj(data: &[u8]) -> Result<Mesh, String> {
 }
 
 /// One corner of an OBJ face, `v[/vt[/vn]]`, resolved to 0-based indices.
-fn corner(w: &str, line: usize, n_v: usize, n_vt: usize, n_vn: usize) -> Result<[usize; 3], String> {
+fn corner(
+    w: &str,
+    line: usize,
+    n_v: usize,
+    n_vt: usize,
+    n_vn: usize,
+) -> Result<[usize; 3], String> {
     let mut out = [usize::MAX; 3];
     let parts: Vec<&str> = w.split('/').collect();
     if parts.len() > 3 {
@@ -219,9 +218,9 @@ fn corner(w: &str, line: usize, n_v: usize, n_vt: usize, n_vn: usize) -> Result<
             ("texture coordinate", "texture coordinates"),
             ("normal", "normals"),
         ][k];
-        let i: i64 = p.parse().map_err(|_| {
-            format!("line {line}: '{p}' in '{w}' is not an index")
-        })?;
+        let i: i64 = p
+            .parse()
+            .map_err(|_| format!("line {line}: '{p}' in '{w}' is not an index"))?;
         // 1-based from the start, or negative from the end of what is defined so far.
         let idx = if i > 0 {
             i - 1
@@ -307,8 +306,15 @@ fn parse_stl_ascii(data: &[u8]) -> Result<Vec<[[f32; 3]; 3]>, String> {
     let expect = |got: Option<(usize, Vec<&str>)>, want: &[&str]| -> Result<(), String> {
         match got {
             Some((_, w)) if w == want => Ok(()),
-            Some((n, w)) => Err(format!("line {n}: expected '{}', got '{}'", want.join(" "), w.join(" "))),
-            None => Err(format!("the file ends where '{}' was expected", want.join(" "))),
+            Some((n, w)) => Err(format!(
+                "line {n}: expected '{}', got '{}'",
+                want.join(" "),
+                w.join(" ")
+            )),
+            None => Err(format!(
+                "the file ends where '{}' was expected",
+                want.join(" ")
+            )),
         }
     };
     loop {
@@ -322,9 +328,9 @@ fn parse_stl_ascii(data: &[u8]) -> Result<Vec<[[f32; 3]; 3]>, String> {
                     match lines.next() {
                         Some((m, w)) if w.len() == 4 && w[0] == "vertex" => {
                             for (x, s) in v.iter_mut().zip(&w[1..]) {
-                                *x = s.parse().map_err(|_| {
-                                    format!("line {m}: '{s}' is not a number")
-                                })?;
+                                *x = s
+                                    .parse()
+                                    .map_err(|_| format!("line {m}: '{s}' is not a number"))?;
                             }
                         }
                         Some((m, w)) => {
@@ -333,11 +339,7 @@ fn parse_stl_ascii(data: &[u8]) -> Result<Vec<[[f32; 3]; 3]>, String> {
                                 w.join(" ")
                             ))
                         }
-                        None => {
-                            return Err(format!(
-                                "the file ends inside the facet of line {n}"
-                            ))
-                        }
+                        None => return Err(format!("the file ends inside the facet of line {n}")),
                     }
                 }
                 expect(lines.next(), &["endloop"])?;

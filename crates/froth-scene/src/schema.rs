@@ -723,6 +723,9 @@ mod tests {
         assert_eq!(format!("{t:?}"), format!("{:?}", TimeStepParams::default()));
         let w = WorldParams::default();
         let s = Simulation::default();
-        assert_eq!((s.gravity, s.seed, s.sort_interval), (w.gravity.to_array(), w.seed, w.sort_interval));
+        assert_eq!(
+            (s.gravity, s.seed, s.sort_interval),
+            (w.gravity.to_array(), w.seed, w.sort_interval)
+        );
     }
 }

@@ -61,7 +61,12 @@ dimension!(
     LengthDim,
     "length",
     "a length",
-    [("m", dec(0)), ("cm", dec(-2)), ("mm", dec(-3)), ("um", dec(-6))]
+    [
+        ("m", dec(0)),
+        ("cm", dec(-2)),
+        ("mm", dec(-3)),
+        ("um", dec(-6))
+    ]
 );
 dimension!(
     TimeDim,
@@ -345,9 +350,15 @@ mod tests {
             (parse_quantity::<AngleDim>("180 deg").unwrap() - std::f64::consts::PI).abs() < 1e-12
         );
         let e = parse_quantity::<LengthDim>("2 kg").unwrap_err();
-        assert_eq!(e, "'2 kg': unit 'kg' is not a length; use one of m, cm, mm, um");
+        assert_eq!(
+            e,
+            "'2 kg': unit 'kg' is not a length; use one of m, cm, mm, um"
+        );
         let e = parse_quantity::<LengthDim>("abc").unwrap_err();
-        assert!(e.starts_with("'abc' is not a number followed by a unit"), "{e}");
+        assert!(
+            e.starts_with("'abc' is not a number followed by a unit"),
+            "{e}"
+        );
         // "5em" is 5 of the unit "em", not 5e followed by "m".
         let e = parse_quantity::<LengthDim>("5em").unwrap_err();
         assert!(e.contains("unit 'em'"), "{e}");
@@ -363,15 +374,31 @@ mod tests {
         assert_eq!(parse_quantity::<StiffnessDim>("72 mN/m").unwrap(), 0.072);
         assert_eq!(parse_quantity::<LengthDim>("2.5e2 mm").unwrap(), 0.25);
         assert_eq!(parse_quantity::<AreaDensityDim>("5 1/cm^2").unwrap(), 5e4);
-        assert_eq!(parse_quantity::<DiffusivityDim>("0.05 cm^2/s").unwrap(), 5e-6);
+        assert_eq!(
+            parse_quantity::<DiffusivityDim>("0.05 cm^2/s").unwrap(),
+            5e-6
+        );
         assert_eq!(parse_quantity::<KinViscosityDim>("3 cSt").unwrap(), 3e-6);
-        assert_eq!(parse_quantity::<DynViscosityDim>("1.5 mPa s").unwrap(), 1.5e-3);
+        assert_eq!(
+            parse_quantity::<DynViscosityDim>("1.5 mPa s").unwrap(),
+            1.5e-3
+        );
         for k in 1..2000 {
             let s = format!("{k} um");
-            assert_eq!(parse_quantity::<LengthDim>(&s).unwrap(), format!("{k}e-6").parse::<f64>().unwrap(), "{s}");
+            assert_eq!(
+                parse_quantity::<LengthDim>(&s).unwrap(),
+                format!("{k}e-6").parse::<f64>().unwrap(),
+                "{s}"
+            );
         }
         // An exponent beyond any double still gives an answer (out of every range), no panic.
-        assert_eq!(parse_quantity::<LengthDim>("1e99999999999 mm").unwrap(), f64::INFINITY);
-        assert_eq!(parse_quantity::<LengthDim>("1e-99999999999 mm").unwrap(), 0.0);
+        assert_eq!(
+            parse_quantity::<LengthDim>("1e99999999999 mm").unwrap(),
+            f64::INFINITY
+        );
+        assert_eq!(
+            parse_quantity::<LengthDim>("1e-99999999999 mm").unwrap(),
+            0.0
+        );
     }
 }

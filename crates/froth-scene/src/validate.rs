@@ -50,7 +50,9 @@ fn distance(a: &str, b: &str) -> usize {
         row[0] = i + 1;
         for (j, cb) in b.iter().enumerate() {
             let here = row[j + 1];
-            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(here + 1);
+            row[j + 1] = (prev + usize::from(ca != *cb))
+                .min(row[j] + 1)
+                .min(here + 1);
             prev = here;
         }
     }
@@ -166,13 +168,16 @@ impl Checker<'_, '_> {
     /// holding it), or lies in an entry that could not be read whole.
     fn fail(&mut self, field: &str, message: String) {
         let related = |a: &str, b: &str| {
-            a == b
-                || (a.starts_with(b) && matches!(a.as_bytes().get(b.len()), Some(b'.' | b'[')))
+            a == b || (a.starts_with(b) && matches!(a.as_bytes().get(b.len()), Some(b'.' | b'[')))
         };
         let seen = self.r.problems[..self.first]
             .iter()
             .any(|p| related(&p.field, field) || related(field, &p.field))
-            || self.r.incomplete.iter().any(|e| related(field, e) || e == field);
+            || self
+                .r
+                .incomplete
+                .iter()
+                .any(|e| related(field, e) || e == field);
         if !seen {
             self.r.fail(field, message);
         }
@@ -276,13 +281,11 @@ fn check_solids(c: &mut Checker, s: &Scene, dir: &Path) -> Vec<Option<Mesh>> {
             },
         }
         if let Some(m) = &so.motion {
-            if m
-                .keyframes
+            if m.keyframes
                 .windows(2)
                 .any(|w| !(w[0].time.si() < w[1].time.si()))
             {
-                let times: Vec<String> =
-                    m.keyframes.iter().map(|f| num(f.time.si())).collect();
+                let times: Vec<String> = m.keyframes.iter().map(|f| num(f.time.si())).collect();
                 c.fail(
                     &format!("{f}.motion.keyframes"),
                     format!(

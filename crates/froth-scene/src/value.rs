@@ -102,7 +102,12 @@ impl Limits {
         match *self {
             Limits::Any => String::new(),
             Limits::Range { lo, hi, open_lo } => with_unit(
-                format!("{}{}, {}]", if open_lo { "(" } else { "[" }, num(lo), num(hi)),
+                format!(
+                    "{}{}, {}]",
+                    if open_lo { "(" } else { "[" },
+                    num(lo),
+                    num(hi)
+                ),
                 unit,
             ),
             Limits::Int { lo, hi } => format!("integer in [{lo}, {hi}]"),
@@ -127,7 +132,8 @@ impl Limits {
                 .collect::<Vec<_>>()
                 .join(", "),
             Limits::FileName => {
-                "at most 100 characters; no `/`, `\\` or control characters; not starting with `.`".into()
+                "at most 100 characters; no `/`, `\\` or control characters; not starting with `.`"
+                    .into()
             }
         }
     }
@@ -279,8 +285,7 @@ pub trait Value: Sized + Clone + Default {
     fn dimension() -> Option<(&'static str, &'static [(&'static str, Factor)])> {
         None
     }
-    /// For tables: the problems of a key that is not one of the fields (a default for the
-    /// generic message is used when `None`).
+    /// For a table: its fields as the docs show them (empty for other values).
     fn fields() -> Vec<crate::docs::FieldDoc> {
         Vec::new()
     }
@@ -351,7 +356,11 @@ impl Value for f64 {
 
 impl<D: Dimension> Value for Q<D> {
     fn kind(_: &str) -> String {
-        format!("{}, {}", &D::WHAT[D::WHAT.find(' ').map_or(0, |i| i + 1)..], D::UNITS[0].0)
+        format!(
+            "{}, {}",
+            &D::WHAT[D::WHAT.find(' ').map_or(0, |i| i + 1)..],
+            D::UNITS[0].0
+        )
     }
     fn read(v: &toml::Value, at: &str, _: &str, r: &mut Reader) -> Option<Self> {
         match v {
@@ -486,7 +495,9 @@ macro_rules! int_value {
             }
             fn write(&self) -> Option<toml::Value> {
                 // Every limit of an integer field is within i64 (TOML's integers).
-                Some(toml::Value::Integer(i64::try_from(*self).unwrap_or(i64::MAX)))
+                Some(toml::Value::Integer(
+                    i64::try_from(*self).unwrap_or(i64::MAX),
+                ))
             }
             fn show(&self, _: &str) -> String {
                 format!("`{self}`")
@@ -526,7 +537,9 @@ impl Value for String {
             Limits::FileName => {
                 let ok = self.chars().count() <= 100
                     && !self.starts_with('.')
-                    && !self.chars().any(|c| c == '/' || c == '\\' || c.is_control());
+                    && !self
+                        .chars()
+                        .any(|c| c == '/' || c == '\\' || c.is_control());
                 if ok {
                     Ok(())
                 } else {

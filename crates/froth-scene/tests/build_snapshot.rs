@@ -60,7 +60,8 @@ fn build_gives_the_snapshot_params() {
         std::fs::write(&file, &now).expect("write the snapshot");
         return;
     }
-    let then = std::fs::read_to_string(&file).expect("tests/build_snapshot.txt (FROTH_BLESS=1 writes it)");
+    let then =
+        std::fs::read_to_string(&file).expect("tests/build_snapshot.txt (FROTH_BLESS=1 writes it)");
     if now != then {
         let first = now
             .lines()

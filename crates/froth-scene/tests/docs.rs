@@ -47,7 +47,10 @@ fn docs_list_exactly_the_declared_fields() {
     // Every declared table is in the docs, once.
     for (marker, _) in &blocks {
         let n = found.iter().filter(|m| *m == marker).count();
-        assert_eq!(n, 1, "docs/scene-format.md has {n} `{marker}` blocks; it needs one");
+        assert_eq!(
+            n, 1,
+            "docs/scene-format.md has {n} `{marker}` blocks; it needs one"
+        );
     }
     // Every field table of the docs is a declared one (no hand-written field lists).
     let lines: Vec<&str> = doc.lines().collect();
@@ -118,10 +121,17 @@ fn generated_rows_state_units_defaults_and_ranges() {
     );
     assert_eq!(
         row("simulation", "seed"),
-        ("integer".into(), "`0`".into(), "integer in [0, 9223372036854775807]".into())
+        (
+            "integer".into(),
+            "`0`".into(),
+            "integer in [0, 9223372036854775807]".into()
+        )
     );
     let units = froth_scene::docs::units_table();
-    assert!(units.contains("| length | `liquid.particle_radius`, "), "{units}");
+    assert!(
+        units.contains("| length | `liquid.particle_radius`, "),
+        "{units}"
+    );
     assert!(units.contains("`bubbles.nucleation.min_radius`"), "{units}");
     assert!(units.contains("| `m`, `cm`, `mm`, `um` |"), "{units}");
 }

@@ -65,11 +65,22 @@ fn seeds() -> &'static [(PathBuf, String)] {
 fn field_paths() -> &'static [String] {
     static PATHS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
     PATHS.get_or_init(|| {
-        let lists = ["fluid", "solid", "emitter", "bubbles.source", "render.camera", "solid.motion.keyframes"];
+        let lists = [
+            "fluid",
+            "solid",
+            "emitter",
+            "bubbles.source",
+            "render.camera",
+            "solid.motion.keyframes",
+        ];
         let mut v = Vec::new();
         for (_, prefix, fields) in froth_scene::docs::tables() {
             for f in fields {
-                let mut p = if prefix.is_empty() { f.key.to_string() } else { format!("{prefix}.{}", f.key) };
+                let mut p = if prefix.is_empty() {
+                    f.key.to_string()
+                } else {
+                    format!("{prefix}.{}", f.key)
+                };
                 for l in lists {
                     let l0 = l.replace("solid.motion.keyframes", "solid[0].motion.keyframes");
                     if p.starts_with(&format!("{l}.")) {
@@ -87,22 +98,81 @@ fn field_paths() -> &'static [String] {
 
 /// Values that have broken parsers elsewhere: extremes, non-numbers, units, wrong types.
 const VALUES: &[&str] = &[
-    "0", "-0", "1", "-1", "2", "1e308", "-1e308", "1e-320", "5e-324", "nan", "-nan", "inf", "-inf",
-    "9223372036854775807", "-9223372036854775808", "99999999999999999999999", "18446744073709551615",
-    "0.1", "3.0", "1e6", "1e30", "true", "false", "\"\"", "\"x\"", "\"10 um\"", "\"-4 mm\"",
-    "\"1e999 m\"", "\"nan m\"", "\"1.5 km/h\"", "\"3 mN/m\"", "\"2 kg\"", "\"5 1/cm^2\"", "\"1 min\"",
-    "\"0.5 mPa s\"", "\"mug\"", "\"pint\"", "\"wcsph\"", "\"dfsph\"", "\"laminar\"", "\"mesh\"",
-    "\"box\"", "\"glass\"", "\"container\"", "\"pour\"", "\"../x\"", "\"cube.obj\"", "\"cube.STL\"",
-    "[]", "[0]", "[0, 0]", "[0, 0, 0]", "[1, 2, 3]", "[nan, 0, 0]", "[inf, 0, -1]", "[1e300, 1e300, 1e300]",
-    "[\"a\", 1, 2]", "[[0, 0], [0.03, 0], [0.03, 0.1]]", "[\"ply\"]", "[\"ply\", \"vtk\", \"ply\"]",
-    "{}", "{ x = 1 }", "{ model = \"laminar\", kinematic = 1e-4 }", "{ solver = \"wcsph\" }",
-    "[{ time = 0 }]", "[{ time = 1 }, { time = 0 }]", "1979-05-27", "07:32:00", "'lit'",
+    "0",
+    "-0",
+    "1",
+    "-1",
+    "2",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "5e-324",
+    "nan",
+    "-nan",
+    "inf",
+    "-inf",
+    "9223372036854775807",
+    "-9223372036854775808",
+    "99999999999999999999999",
+    "18446744073709551615",
+    "0.1",
+    "3.0",
+    "1e6",
+    "1e30",
+    "true",
+    "false",
+    "\"\"",
+    "\"x\"",
+    "\"10 um\"",
+    "\"-4 mm\"",
+    "\"1e999 m\"",
+    "\"nan m\"",
+    "\"1.5 km/h\"",
+    "\"3 mN/m\"",
+    "\"2 kg\"",
+    "\"5 1/cm^2\"",
+    "\"1 min\"",
+    "\"0.5 mPa s\"",
+    "\"mug\"",
+    "\"pint\"",
+    "\"wcsph\"",
+    "\"dfsph\"",
+    "\"laminar\"",
+    "\"mesh\"",
+    "\"box\"",
+    "\"glass\"",
+    "\"container\"",
+    "\"pour\"",
+    "\"../x\"",
+    "\"cube.obj\"",
+    "\"cube.STL\"",
+    "[]",
+    "[0]",
+    "[0, 0]",
+    "[0, 0, 0]",
+    "[1, 2, 3]",
+    "[nan, 0, 0]",
+    "[inf, 0, -1]",
+    "[1e300, 1e300, 1e300]",
+    "[\"a\", 1, 2]",
+    "[[0, 0], [0.03, 0], [0.03, 0.1]]",
+    "[\"ply\"]",
+    "[\"ply\", \"vtk\", \"ply\"]",
+    "{}",
+    "{ x = 1 }",
+    "{ model = \"laminar\", kinematic = 1e-4 }",
+    "{ solver = \"wcsph\" }",
+    "[{ time = 0 }]",
+    "[{ time = 1 }, { time = 0 }]",
+    "1979-05-27",
+    "07:32:00",
+    "'lit'",
 ];
 
 const UNITS: &[&str] = &[
-    "", "m", "cm", "mm", "um", "s", "ms", "us", "min", "m/s", "km/h", "kg/m^3", "g/L", "Pa s", "mPa*s",
-    "cP", "N/m", "mN/m", "N", "uN", "1/s", "Hz", "1/min", "1/cm^2", "cSt", "m^2/s", "deg", "rad", "e",
-    "em", "  mm", "mm ", "M", "µm", "m m", "/", "^", "1e", "é",
+    "", "m", "cm", "mm", "um", "s", "ms", "us", "min", "m/s", "km/h", "kg/m^3", "g/L", "Pa s",
+    "mPa*s", "cP", "N/m", "mN/m", "N", "uN", "1/s", "Hz", "1/min", "1/cm^2", "cSt", "m^2/s", "deg",
+    "rad", "e", "em", "  mm", "mm ", "M", "µm", "m m", "/", "^", "1e", "é",
 ];
 
 fn value() -> impl Strategy<Value = String> {
@@ -162,12 +232,17 @@ fn apply(text: &str, muts: &[Mutation]) -> Vec<u8> {
         let n = lines.len().max(1);
         match m {
             Mutation::FlipByte(i, b) => {
-                let mut v = bytes.take().unwrap_or_else(|| lines.join("\n").into_bytes());
+                let mut v = bytes
+                    .take()
+                    .unwrap_or_else(|| lines.join("\n").into_bytes());
                 if !v.is_empty() {
                     let k = i % v.len();
                     v[k] ^= b | 1;
                 }
-                lines = String::from_utf8_lossy(&v).lines().map(str::to_string).collect();
+                lines = String::from_utf8_lossy(&v)
+                    .lines()
+                    .map(str::to_string)
+                    .collect();
                 bytes = Some(v);
                 continue;
             }
@@ -200,7 +275,9 @@ fn apply(text: &str, muts: &[Mutation]) -> Vec<u8> {
                     lines[y] = format!("{ky}={vx}");
                 }
             }
-            Mutation::InsertKey(i, k, v) => lines.insert(i % (lines.len() + 1), format!("{k} = {v}")),
+            Mutation::InsertKey(i, k, v) => {
+                lines.insert(i % (lines.len() + 1), format!("{k} = {v}"))
+            }
             Mutation::Truncate(i) => {
                 let t = lines.join("\n");
                 let mut cut = i % (t.len() + 1);
@@ -218,7 +295,12 @@ fn apply(text: &str, muts: &[Mutation]) -> Vec<u8> {
 
 /// Loads, and checks the properties of the result: a rejection has problems with messages; a
 /// scene that passes builds and round-trips.
-fn check_load(text: String, path: PathBuf, sets: Vec<(String, String)>, preview: bool) -> Result<(), String> {
+fn check_load(
+    text: String,
+    path: PathBuf,
+    sets: Vec<(String, String)>,
+    preview: bool,
+) -> Result<(), String> {
     let desc = format!("{} preview={preview} sets={sets:?}", path.display());
     let r = bounded(move || -> Result<(), String> {
         match froth_scene::load_str(&text, &path, &sets, preview) {
@@ -233,7 +315,8 @@ fn check_load(text: String, path: PathBuf, sets: Vec<(String, String)>, preview:
                 Ok(())
             }
             Ok(l) => {
-                froth_scene::build(&l, 1, None).map_err(|e| format!("passed load but not build: {e}"))?;
+                froth_scene::build(&l, 1, None)
+                    .map_err(|e| format!("passed load but not build: {e}"))?;
                 let resolved = l.to_toml();
                 let again = froth_scene::load_str(&resolved, &path, &[], false)
                     .map_err(|e| format!("the resolved scene does not load: {e}\n{resolved}"))?;
@@ -394,7 +477,7 @@ proptest! {
                 .map(|(j, i)| if (k + j) % 3 == 0 { format!("-{}", n + 1 - i) } else { i.to_string() }).collect();
             text.push_str(&format!("f {}\n", shown.join(" ")));
         }
-        let ours = froth_scene::mesh::parse_obj(text.as_bytes()).map_err(|e| TestCaseError::fail(e))?;
+        let ours = froth_scene::mesh::parse_obj(text.as_bytes()).map_err(TestCaseError::fail)?;
         let d = tmp_dir("fuzz-tobj");
         let p = d.join("m.obj");
         std::fs::write(&p, &text).unwrap();
@@ -419,7 +502,7 @@ proptest! {
             a
         }).collect();
         let stl = binary_stl(tris.len() as u32, &tris);
-        let ours = froth_scene::mesh::parse_stl(&stl).map_err(|e| TestCaseError::fail(e))?;
+        let ours = froth_scene::mesh::parse_stl(&stl).map_err(TestCaseError::fail)?;
         let theirs = stl_io::read_stl(&mut std::io::Cursor::new(stl)).map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(ours.vertices.iter().map(|v| v.to_array()).collect::<Vec<_>>(), theirs.vertices.iter().map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]).collect::<Vec<_>>());
         prop_assert_eq!(ours.triangles, theirs.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect::<Vec<_>>());
@@ -484,14 +567,24 @@ fn check_mesh_bytes(data: Vec<u8>, name: &'static str) -> Result<(), TestCaseErr
         };
         if let Ok(m) = &m {
             let n = m.vertices.len() as u32;
-            assert!(m.triangles.iter().flatten().all(|&i| i < n), "an index past the vertices");
+            assert!(
+                m.triangles.iter().flatten().all(|&i| i < n),
+                "an index past the vertices"
+            );
             let _ = froth_scene::mesh::closed_outward(m, 1.0);
         }
     });
-    prop_assert!(r.is_ok(), "{:?}: {}", String::from_utf8_lossy(&data), r.unwrap_err());
-    let dir = tmp_dir(&format!("fuzz-mesh-{:?}", std::thread::current().id()).replace(['(', ')'], ""));
+    prop_assert!(
+        r.is_ok(),
+        "{:?}: {}",
+        String::from_utf8_lossy(&data),
+        r.unwrap_err()
+    );
+    let dir =
+        tmp_dir(&format!("fuzz-mesh-{:?}", std::thread::current().id()).replace(['(', ')'], ""));
     std::fs::write(dir.join(name), &data).unwrap();
-    let text = format!("{GOOD}\n[[solid]]\nshape = \"mesh\"\nfile = \"{name}\"\nposition = [0.3, 0, 0]\n");
+    let text =
+        format!("{GOOD}\n[[solid]]\nshape = \"mesh\"\nfile = \"{name}\"\nposition = [0.3, 0, 0]\n");
     let r = check_load(text, dir.join("scene.toml"), Vec::new(), false);
     prop_assert!(r.is_ok(), "{}", r.unwrap_err());
     Ok(())

@@ -41,7 +41,10 @@ pub fn load(text: &str) -> Result<LoadedScene, SceneError> {
 }
 
 pub fn load_set(text: &str, sets: &[(&str, &str)]) -> Result<LoadedScene, SceneError> {
-    let sets: Vec<(String, String)> = sets.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+    let sets: Vec<(String, String)> = sets
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
     froth_scene::load_str(text, &data_dir().join("test.toml"), &sets, false)
 }
 
