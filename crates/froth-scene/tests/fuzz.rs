@@ -6,9 +6,9 @@
 //! every scene that loads builds, and its resolved text (`to_toml`) loads again to the same
 //! scene. The mesh readers never panic, and what they accept has every index in range.
 //!
-//! `cargo test --release -p froth-scene --test fuzz` runs 256 cases per property (7 properties,
-//! about 1,800 inputs). For a long run:
-//! `PROPTEST_CASES=2000 cargo test --release -p froth-scene --test fuzz` (14,000 inputs).
+//! `cargo test --release -p froth-scene --test fuzz` runs 256 cases per property (8 properties,
+//! 2,048 inputs, about a second). For a long run:
+//! `PROPTEST_CASES=20000 cargo test --release -p froth-scene --test fuzz` (160,000 inputs).
 
 mod common;
 use common::*;
@@ -195,6 +195,9 @@ enum Mutation {
     SwapValues(usize, usize),
     InsertKey(usize, String, String),
     Truncate(usize),
+    /// Every number of a value line times a factor: mostly still a valid scene, so the build
+    /// and the round trip are exercised too.
+    Scale(usize, f64),
 }
 
 fn mutation() -> impl Strategy<Value = Mutation> {
@@ -212,6 +215,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapValues(a, b)),
         2 => (any::<usize>(), key, value()).prop_map(|(i, k, v)| Mutation::InsertKey(i, k, v)),
         1 => any::<usize>().prop_map(Mutation::Truncate),
+        6 => (any::<usize>(), 0.25f64..4.0).prop_map(|(i, f)| Mutation::Scale(i, f)),
     ]
 }
 
@@ -278,6 +282,13 @@ fn apply(text: &str, muts: &[Mutation]) -> Vec<u8> {
             Mutation::InsertKey(i, k, v) => {
                 lines.insert(i % (lines.len() + 1), format!("{k} = {v}"))
             }
+            Mutation::Scale(i, f) => {
+                let vl = value_lines(&lines);
+                if !vl.is_empty() {
+                    let k = vl[i % vl.len()];
+                    lines[k] = scale_numbers(&lines[k], *f);
+                }
+            }
             Mutation::Truncate(i) => {
                 let t = lines.join("\n");
                 let mut cut = i % (t.len() + 1);
@@ -291,6 +302,38 @@ fn apply(text: &str, muts: &[Mutation]) -> Vec<u8> {
         bytes = None;
     }
     bytes.unwrap_or_else(|| lines.join("\n").into_bytes())
+}
+
+/// `line` with each number after its `=` multiplied by `f`.
+fn scale_numbers(line: &str, f: f64) -> String {
+    let Some((key, value)) = line.split_once('=') else {
+        return line.to_string();
+    };
+    let mut out = String::new();
+    let mut num = String::new();
+    let flush = |num: &mut String, out: &mut String| {
+        if !num.is_empty() {
+            match num.parse::<f64>() {
+                Ok(x) => out.push_str(&format!("{:?}", x * f)),
+                Err(_) => out.push_str(num),
+            }
+            num.clear();
+        }
+    };
+    for c in value.chars() {
+        if c.is_ascii_digit()
+            || c == '.'
+            || (!num.is_empty() && matches!(c, 'e' | 'E'))
+            || (matches!(c, '-' | '+') && (num.is_empty() || num.ends_with(['e', 'E'])))
+        {
+            num.push(c);
+        } else {
+            flush(&mut num, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut num, &mut out);
+    format!("{key}={out}")
 }
 
 /// Loads, and checks the properties of the result: a rejection has problems with messages; a
@@ -373,6 +416,16 @@ proptest! {
         prop_assert!(r.is_ok(), "{}\n--- scene:\n{text}", r.unwrap_err());
     }
 
+    /// Numbers scaled only: mostly valid scenes, so what passes is built and round-tripped.
+    #[test]
+    fn scaled_shipped_scenes(seed in 0usize..64, scales in proptest::collection::vec((any::<usize>(), 0.25f64..4.0), 1..4), preview in any::<bool>()) {
+        let (path, text) = &seeds()[seed % seeds().len()];
+        let muts: Vec<Mutation> = scales.into_iter().map(|(i, f)| Mutation::Scale(i, f)).collect();
+        let text = String::from_utf8(apply(text, &muts)).expect("scaling keeps UTF-8");
+        let r = check_load(text.clone(), path.clone(), Vec::new(), preview);
+        prop_assert!(r.is_ok(), "{}\n--- scene:\n{text}", r.unwrap_err());
+    }
+
     #[test]
     fn random_set_pairs(seed in 0usize..64, pairs in proptest::collection::vec((
         prop_oneof![
@@ -443,8 +496,24 @@ proptest! {
     }
 
     #[test]
-    fn random_and_structured_obj_files(lines in proptest::collection::vec(obj_line(), 0..40), raw in proptest::collection::vec(any::<u8>(), 0..200), use_raw in any::<bool>()) {
-        let data = if use_raw { raw } else { lines.join("\n").into_bytes() };
+    fn random_and_structured_obj_files(lines in proptest::collection::vec(obj_line(), 0..40), raw in proptest::collection::vec(any::<u8>(), 0..200), kind in 0u8..3, edits in proptest::collection::vec((any::<usize>(), obj_line(), 0u8..3), 0..3)) {
+        let data = match kind {
+            0 => raw,
+            1 => lines.join("\n").into_bytes(),
+            // The closed cube with a few lines deleted, replaced or added: some still pass.
+            _ => {
+                let mut cube: Vec<String> = include_str!("data/cube.obj").lines().map(str::to_string).collect();
+                for (at, line, op) in edits {
+                    let n = cube.len();
+                    match op {
+                        0 => { cube.remove(at % n); }
+                        1 => cube[at % n] = line,
+                        _ => cube.insert(at % (n + 1), line),
+                    }
+                }
+                cube.join("\n").into_bytes()
+            }
+        };
         check_mesh_bytes(data, "m.obj")?;
     }
 
