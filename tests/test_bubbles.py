@@ -99,7 +99,13 @@ def test_api_exposes_bubbles(write_scene):
     assert abs(w.gas_total - (w.gas_initial + w.gas_emitted)) <= 1e-9 * w.gas_total
     with pytest.raises(ValueError, match="radius"):
         w.add_bubble([0.03, 0.03, 0.03], -1.0)
-    assert set(w.timings()) == {"liquid", "gas_transfer", "bubble_pairs", "bubble_motion", "bubble_events", "bubble_grid_builds"}
+    t = w.timings()
+    groups = {"liquid", "gas_transfer", "bubble_pairs", "bubble_motion", "bubble_events"}
+    assert groups | {"bubble_grid_builds"} <= set(t)
+    stages = [k for k in t if k.startswith("stage.")]
+    assert stages[:3] == ["stage.neighbours", "stage.density", "stage.time_step"] and len(stages) == 22
+    # The groups are the stages summed.
+    assert abs(sum(t[k] for k in stages) - sum(t[g] for g in groups)) < 1e-9
 
 
 @pytest.mark.parametrize(

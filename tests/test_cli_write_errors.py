@@ -19,12 +19,13 @@ import pytest
 from conftest import froth_main
 from froth.verify import verify
 
-# 27 particles, 41 frames in PLY and VTU: each frame file is under 4 kB, stats.csv passes
-# 4 kB after about a dozen rows.
+# 27 particles, 161 frames in PLY and VTU: each frame file is under 4 kB, stats.csv passes
+# 24 kB after about 80 rows. Checkpoints only after frame 0 (about 6 kB, most of it the
+# resolved scene it carries) and at the end, so the frames and stats.csv meet the limit first.
 GROWING_STATS = """
 name = "growing-stats"
 [simulation]
-end_time = 0.2
+end_time = 0.8
 fps = 200
 [liquid]
 particle_radius = "10 mm"
@@ -37,9 +38,10 @@ min = [0, 0, 0]
 max = [0.06, 0.06, 0.06]
 [output]
 formats = ["ply", "vtk"]
+checkpoint_every = 1000000
 """
 
-# Ten bubbles more every frame: the bubble frames pass 4 kB after a few frames.
+# Ten bubbles more every frame: the bubble frames pass 24 kB after a few dozen frames.
 GROWING_FRAMES = GROWING_STATS.replace('name = "growing-stats"', 'name = "growing-frames"') + """
 [bubbles]
 [bubbles.nucleation]
@@ -79,7 +81,7 @@ def test_run_into_a_full_disk_stops_cleanly_with_whole_frames(tmp_path, scene, f
     p = tmp_path / "s.toml"
     p.write_text(scene)
     run = tmp_path / "run"
-    rc, out, err = limited(4096, "run", p, "--out", run, "--quiet")
+    rc, out, err = limited(24576, "run", p, "--out", run, "--quiet")
     assert rc == 1, (rc, err)
     assert "Traceback" not in err
     first = err.splitlines()[0]
@@ -87,7 +89,7 @@ def test_run_into_a_full_disk_stops_cleanly_with_whole_frames(tmp_path, scene, f
     assert "kept frames 0 to" in err, err
     assert_whole(run, at_least=2)
     n = len(list(run.glob("liquid_*.ply")))
-    assert n < 41, "the run stopped at the limit"
+    assert n < 161, "the run stopped at the limit"
 
 
 @contextlib.contextmanager

@@ -23,12 +23,18 @@ def test_a_collapsing_wcsph_run_is_reported_not_done(tmp_path):
     assert (out / "checkpoints" / "frame_00000.ckpt").is_file()
 
 
-def test_particle_radius_10_um_in_a_1_m_tank_is_refused_before_allocating(write_scene, tmp_path):
+@pytest.mark.parametrize("radius,says", [
+    # Too many cells for the neighbour search: the scene check refuses it.
+    ("10 um", ["domain:", "cells of the kernel support (4e-5 m)", "particles larger"]),
+    # The cells fit, the particles do not: the size estimate refuses it, naming the radius.
+    ("1 mm", ["liquid.particle_radius = 0.001 m", "liquid particles", "this machine has"]),
+])
+def test_particle_radius_10_um_in_a_1_m_tank_is_refused_before_allocating(write_scene, tmp_path, radius, says):
     scene = write_scene(
-        """
+        f"""
 version = 1
 [liquid]
-particle_radius = "10 um"
+particle_radius = "{radius}"
 [[fluid]]
 min = [0.0, 0.0, 0.0]
 max = [1.0, 1.0, 0.5]
@@ -42,7 +48,7 @@ max = [1.0, 1.0, 1.0]
     rc, _, err = froth_cmd("run", scene, "--out", tmp_path / "run", "--quiet")
     assert time.perf_counter() - t < 30
     assert rc == 2, err
-    assert "liquid.particle_radius = 0.00001 m" in err and "this machine has" in err, err
+    assert all(w in err for w in says), err
 
 
 def test_site_density_1e9_is_refused_naming_it(tmp_path):
@@ -62,10 +68,15 @@ def test_a_bubble_source_rate_of_1e9_is_refused_naming_it(tmp_path):
 
 
 def test_threads_5000_are_capped_at_the_cores(tmp_path):
+    """Regression: `--threads 5000` started 5000 threads and ran for minutes. The command line
+    takes at most 1024, and a world never uses more than the machine's cores."""
     rc, _, err = froth_cmd("run", "hydrostatic", "--preview", "--until", "0.01", "--threads", "5000",
                            "--out", tmp_path / "run", "--quiet")
+    assert rc == 2 and "--threads: 5000 is out of range" in err, err
+    rc, _, err = froth_cmd("run", "hydrostatic", "--preview", "--until", "0.01", "--threads", "1000",
+                           "--out", tmp_path / "run", "--quiet")
     assert rc == 0, err
-    assert "--threads 5000: using" in err, err
+    assert "--threads 1000: using" in err, err
 
 
 def test_python_step_refuses_negative_and_nan():

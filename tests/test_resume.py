@@ -40,7 +40,7 @@ def test_ctrl_c_then_resume_gives_identical_frames(tmp_path):
 
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
-    """A finished 0.1 s dam break with a checkpoint after every frame."""
+    """A finished 0.1 s dam break (50 frames/s: frames 0 to 5) with a checkpoint after every frame."""
     d = tmp_path_factory.mktemp("short") / "run"
     rc, _, err = froth_cmd("run", "dambreak", "--preview", "--until", "0.1", "--out", d, "--quiet",
                            "--set", "output.checkpoint_every=1")
@@ -61,31 +61,32 @@ def frame_bytes(d: Path) -> dict:
 
 def test_a_run_keeps_its_two_newest_checkpoints(short_run):
     names = sorted(p.name for p in (short_run / "checkpoints").glob("*.ckpt"))
-    assert names == ["frame_00002.ckpt", "frame_00003.ckpt"]
+    assert names == ["frame_00004.ckpt", "frame_00005.ckpt"]
 
 
 def test_a_damaged_newest_checkpoint_is_skipped_with_a_warning(short_run, tmp_path):
     d = copy_run(short_run, tmp_path / "run")
-    newest = d / "checkpoints" / "frame_00003.ckpt"
+    newest = d / "checkpoints" / "frame_00005.ckpt"
     data = bytearray(newest.read_bytes())
     data[len(data) // 2] ^= 0xFF
     newest.write_bytes(bytes(data))
-    (d / "liquid_00003.ply").unlink()
+    (d / "liquid_00005.ply").unlink()
     rc, _, err = froth_cmd("run", "--resume", d, "--quiet")
     assert rc == 0, err
     assert "skipping a damaged checkpoint" in err and "checksum mismatch" in err, err
     assert frame_bytes(d) == frame_bytes(short_run)
     rows = list(csv.DictReader((d / "stats.csv").open()))
-    assert [r["frame"] for r in rows] == ["0", "1", "2", "3"]
+    assert [r["frame"] for r in rows] == ["0", "1", "2", "3", "4", "5"]
 
 
 def test_resume_refuses_a_changed_scene(short_run, tmp_path):
     d = copy_run(short_run, tmp_path / "run")
     text = (d / "scene.toml").read_text()
-    (d / "scene.toml").write_text(text.replace("fps = 30.0", "fps = 60.0"))
+    assert "fps = 50.0" in text
+    (d / "scene.toml").write_text(text.replace("fps = 50.0", "fps = 60.0"))
     rc, _, err = froth_cmd("run", "--resume", d, "--quiet")
     assert rc == 2, err
-    assert "the scene changed since it was written" in err and "fps = 30.0" in err, err
+    assert "the scene changed since it was written" in err and "was `fps = 50.0`, is `fps = 60.0`" in err, err
     assert "Traceback" not in err
 
 

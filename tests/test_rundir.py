@@ -112,7 +112,8 @@ def assert_named(rc, err, *words):
     assert "Traceback" not in err, err
     assert len(err.strip().splitlines()) == 1, err
     for w in words:
-        assert w in err, (w, err)
+        # A tuple: any one of its words.
+        assert any(a in err for a in w) if isinstance(w, tuple) else w in err, (w, err)
 
 
 @pytest.mark.parametrize("how,words", FRAME_DAMAGE, ids=[f.__name__ for f, _ in FRAME_DAMAGE])
@@ -125,9 +126,10 @@ def test_damaged_liquid_frame_is_named_by_plot_surface_and_render(copy_run, how,
         assert_named(rc, err, "liquid_00001.ply", words)
 
 
-# Random bytes hold few floats that are not finite in a frame of nine bubbles: it is the radii
-# (and dry flags) that give them away.
-BUBBLE_DAMAGE = [(garbage_body, "bubble radii are positive")] + FRAME_DAMAGE[1:] + [
+# Random bytes hold few floats that are not finite in a frame of nine bubbles: whichever check
+# meets the garbage first (a value not finite, a radius not positive, a dry flag not 0 or 1)
+# names it.
+BUBBLE_DAMAGE = [(garbage_body, ("not finite", "bubble radii are positive", "dry"))] + FRAME_DAMAGE[1:] + [
     (lambda d: d.replace(b"property float radius\n", b"property float size\n", 1), "no property 'radius'"),
 ]
 
@@ -302,14 +304,16 @@ def test_rerun_removes_every_output_of_the_earlier_run_and_only_those(copy_run):
         assert not (run / name).exists(), name
     for name in USERS:
         assert (run / name).read_bytes() == b"old", name
-    assert not (run / "checkpoints").exists() and not (run / "render-top" / "settings.json").exists()
+    # Only the new run's own checkpoints (after frame 0 and at the end) are in checkpoints/.
+    assert sorted(p.name for p in (run / "checkpoints").iterdir()) == ["frame_00000.ckpt", "frame_00001.ckpt"]
+    assert not (run / "render-top" / "settings.json").exists()
     assert not (run / "render" / "composite").exists(), "an emptied layer folder goes"
     assert "removed the outputs of an earlier run (17 frame files, 2 surfaces, 6 renders, 3 plots, 2 videos, " \
            "2 unfinished writes, checkpoints/)" in err, err
     # The new run's frames are all there is: 2 frames of 0.05 s.
     assert sorted(p.name for p in run.glob("liquid_*.ply")) == ["liquid_00000.ply", "liquid_00001.ply", "liquid_final.ply"]
     rc, _, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
-    assert rc == 0 and "removed the outputs of an earlier run (11 frame files)" in err, err
+    assert rc == 0 and "removed the outputs of an earlier run (11 frame files, checkpoints/)" in err, err
     fresh = run.parent / "fresh"
     rc, _, err = froth_main("run", scene, "--out", fresh, "--until", "0.05", "--quiet")
     assert rc == 0 and "removed" not in err, err
@@ -330,15 +334,16 @@ def test_checkpoints_folder_is_left_where_no_earlier_run_was(tmp_path):
     assert (d / "checkpoints" / "model.pt").read_bytes() == b"weights"
 
 
+# None: the scene check refuses the name itself (exit 2, nothing written).
 NAMES = [
-    ("../../x", "x"),
-    ("/tmp/escape-abs", "tmp_escape-abs"),
-    ("..", "named-file"),
-    ("a/../../b", "a_.._.._b"),
-    ("a\\u0000b\\u0007c\\nd", "a_b_c_d"),
+    ("../../x", None),
+    ("/tmp/escape-abs", None),
+    ("..", None),
+    ("a/../../b", None),
+    ("a\\u0000b\\u0007c\\nd", None),
+    ("x" * 300, None),
     ("bière pression", "bière_pression"),
     ("   ", "named-file"),
-    ("x" * 300, "x" * 100),
     ("tiny", "tiny"),
 ]
 
@@ -353,6 +358,10 @@ def test_scene_name_makes_one_safe_folder_under_out(tmp_path, monkeypatch, name,
     scene = tmp_path / "named-file.toml"
     scene.write_text(TINY_RUN.replace('name = "tiny"', f'name = "{name}"'))
     rc, out, err = froth_main("run", scene, "--until", "0.05", "--quiet", "--preview")
+    if folder is None:
+        assert rc == 2 and "cannot be part of a file name" in err, err
+        assert list(work.iterdir()) == [] and sorted(p.name for p in tmp_path.iterdir()) == ["named-file.toml", "work"]
+        return
     assert rc == 0, err
     assert sorted(p.name for p in work.iterdir()) == ["out"]
     assert sorted(p.name for p in (work / "out").iterdir()) == [folder + "-preview"]
@@ -381,17 +390,15 @@ def test_empty_out_is_refused_and_an_explicit_out_may_be_anywhere(tmp_path, monk
 
 def test_camera_named_like_a_path_renders_inside_the_run_directory(tmp_path):
     """A scene's camera named `../../up` rendered into RUN_DIR/render-../../up, above the run
-    directory; its folder is now `render-up/`, and its video `liquid-up.mp4`."""
+    directory. The scene check now refuses such a name, so nothing is run or rendered; render's
+    folder names stay one safe component besides (`dir_name`)."""
     from conftest import TINY_RUN
+    from froth.frames import dir_name
 
     scene = tmp_path / "cam.toml"
     scene.write_text(TINY_RUN + '[[render.camera]]\nname = "../../up"\nposition = [0.05, -0.4, 0.1]\ntarget = [0.05, 0.05, 0.05]\n')
     run = tmp_path / "a" / "b" / "run"
     rc, _, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
-    assert rc == 0, err
-    rc, out, err = froth_main("render", run, "--camera", "../../up", "--size", "16", "--spp", "1", "--layers", "liquid", "--quiet")
-    assert rc == 0, err
-    assert sorted(p.name for p in (run / "render-up" / "liquid").iterdir()) == ["00000.png", "00001.png"]
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a", "cam.toml"] and sorted(p.name for p in (tmp_path / "a").iterdir()) == ["b"]
-    rc, out, err = froth_main("video", run, "--camera", "../../up", "--layer", "liquid")
-    assert rc == 0 and (run / "liquid-up.mp4").is_file(), err
+    assert rc == 2 and "render.camera[0].name" in err and "cannot be part of a file name" in err, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cam.toml"]
+    assert "/" not in dir_name("../../up") and not dir_name("../../up").startswith(".")

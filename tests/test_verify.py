@@ -99,6 +99,8 @@ def test_edited_bubble_counts_and_gas_budget_are_reported(copy_run):
     assert rc == 2 and lines == [
         f"{row}: n_bubbles_wet + n_bubbles_dry = {wet + dry + 1}, bubbles_00002.ply has {wet + dry} bubbles",
         f"{row}: gas_total 1.500000000000e-06 m^3 and gas_expected {float(st[2]['gas_expected']):.12e} m^3 differ by more than 1e-09 of the gas",
+        # The checkpoint written after frame 2 holds the bubbles the frame has, not the edited count.
+        f"{run / 'checkpoints' / 'frame_00002.ckpt'}: {wet + dry} bubbles, stats.csv row 3 has {wet + dry + 1}",
     ], lines
 
 

@@ -393,6 +393,10 @@ def check_checkpoints(run: RunDir) -> list[str]:
     files = sorted(folder.glob("frame_*.ckpt")) if folder.is_dir() else []
     if not files:
         return [f"{folder}: no checkpoint: `froth run --resume` cannot continue this run"]
+    try:
+        engine_text(folder, "the checkpoint folder")
+    except RunDirError as e:
+        return [str(e)]
     problems = []
     scene = None
     try:

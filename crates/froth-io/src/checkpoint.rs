@@ -129,7 +129,7 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, State<'static>), String> {
 
 /// Reads the checkpoint at `path`.
 pub fn read(path: &Path) -> Result<(Header, State<'static>), IoError> {
-    let bytes = std::fs::read(path).map_err(|e| IoError::io(path, e))?;
+    let bytes = std::fs::read(path).map_err(|e| IoError::read(path, e))?;
     decode(&bytes).map_err(|m| IoError::new(path, m))
 }
 
@@ -159,7 +159,7 @@ pub fn list(run_dir: &Path) -> Vec<(u64, PathBuf)> {
 /// `KEEP`. Returns its path.
 pub fn save(run_dir: &Path, header: &Header, state: &State) -> Result<PathBuf, IoError> {
     let dir = folder(run_dir);
-    std::fs::create_dir_all(&dir).map_err(|e| IoError::io(&dir, e))?;
+    std::fs::create_dir_all(&dir).map_err(|e| IoError::write(&dir, e))?;
     let path = dir.join(format!("frame_{:05}.ckpt", header.frame));
     let bytes = encode(header, state);
     write_atomic(&path, &bytes)?;
@@ -170,7 +170,7 @@ pub fn save(run_dir: &Path, header: &Header, state: &State) -> Result<PathBuf, I
     let all = list(run_dir);
     if all.len() > KEEP {
         for (_, old) in &all[..all.len() - KEEP] {
-            std::fs::remove_file(old).map_err(|e| IoError::io(old, e))?;
+            std::fs::remove_file(old).map_err(|e| IoError::new(old, format!("cannot remove this older checkpoint: {e}")))?;
         }
     }
     Ok(path)

@@ -24,9 +24,9 @@ pub mod vtu;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// A file that could not be written or read, with its path.
+/// A file that could not be written or read, with its path (the message names it).
 #[derive(Debug, thiserror::Error)]
-#[error("{path}: {message}")]
+#[error("{message}")]
 pub struct IoError {
     pub path: PathBuf,
     pub message: String,
@@ -35,17 +35,27 @@ pub struct IoError {
 }
 
 impl IoError {
-    pub fn new(path: &Path, message: impl Into<String>) -> Self {
+    /// "PATH: what is wrong with it".
+    pub fn new(path: &Path, what: impl std::fmt::Display) -> Self {
         IoError {
             path: path.to_path_buf(),
-            message: message.into(),
+            message: format!("{}: {what}", path.display()),
             source: None,
         }
     }
-    pub fn io(path: &Path, e: std::io::Error) -> Self {
+    /// "cannot write PATH: the system's reason".
+    pub fn write(path: &Path, e: std::io::Error) -> Self {
         IoError {
             path: path.to_path_buf(),
-            message: e.to_string(),
+            message: format!("cannot write {}: {e}", path.display()),
+            source: Some(e),
+        }
+    }
+    /// "cannot read PATH: the system's reason".
+    pub fn read(path: &Path, e: std::io::Error) -> Self {
+        IoError {
+            path: path.to_path_buf(),
+            message: format!("cannot read {}: {e}", path.display()),
             source: Some(e),
         }
     }
@@ -65,7 +75,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     })();
     written.map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
-        IoError::io(path, e)
+        IoError::write(path, e)
     })
 }
 

@@ -293,6 +293,15 @@ fn f64_column(v: ColumnValues) -> Vec<f64> {
     }
 }
 
+/// OSError(errno, message) for a file froth could not write or read: the message names the
+/// file, the errno tells a full disk (ENOSPC) from a size limit (EFBIG).
+fn os_err(e: froth_io::IoError) -> PyErr {
+    match e.source.as_ref().and_then(|s| s.raw_os_error()) {
+        Some(code) => PyOSError::new_err((code, e.message)),
+        None => PyOSError::new_err(e.message),
+    }
+}
+
 fn checkpoint_err(e: froth_io::IoError) -> PyErr {
     CheckpointError::new_err(e.to_string())
 }
@@ -341,7 +350,7 @@ impl World {
         let times = vec![self.inner.time()];
         let header = checkpoint::header(&state, &self.scene, 0, times);
         let bytes = py.detach(|| checkpoint::encode(&header, &state));
-        froth_io::write_atomic(&PathBuf::from(path), &bytes).map_err(|e| PyOSError::new_err(e.to_string()))
+        froth_io::write_atomic(&PathBuf::from(path), &bytes).map_err(os_err)
     }
 
     /// Writes a checkpoint of this world after frame `frame` into the run directory
@@ -352,7 +361,7 @@ impl World {
         let header = checkpoint::header(&state, &self.scene, frame, frame_times);
         py.detach(|| checkpoint::save(&PathBuf::from(run_dir), &header, &state))
             .map(|p| p.display().to_string())
-            .map_err(|e| PyOSError::new_err(e.to_string()))
+            .map_err(os_err)
     }
 
     /// Advances one time step of at most `max_dt` seconds (a positive number; inf: no limit);
@@ -656,7 +665,7 @@ impl World {
         let dir = PathBuf::from(directory);
         py.detach(|| froth_io::frames::write_frame(w, &dir, index, &fmts))
             .map(|v| v.into_iter().map(|p| p.display().to_string()).collect())
-            .map_err(|e| PyOSError::new_err(e.to_string()))
+            .map_err(os_err)
     }
 }
 
@@ -713,13 +722,13 @@ fn engine_id() -> String {
 #[pyfunction]
 fn write_pvd(path: &str, entries: Vec<(f64, String)>) -> PyResult<()> {
     froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries))
-        .map_err(|e| PyOSError::new_err(e.to_string()))
+        .map_err(os_err)
 }
 
 /// Writes bytes to a file atomically (temporary file, then rename).
 #[pyfunction]
 fn write_atomic(path: &str, data: &[u8]) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), data).map_err(|e| PyOSError::new_err(e.to_string()))
+    froth_io::write_atomic(&PathBuf::from(path), data).map_err(os_err)
 }
 
 #[pymodule]
