@@ -136,7 +136,8 @@ pub fn fill(
         for k in 0..nz {
             for j in 0..ny {
                 for i in 0..nx {
-                    let x = b.min + DVec3::new(r + i as f64 * d, r + j as f64 * d, r + k as f64 * d);
+                    let x =
+                        b.min + DVec3::new(r + i as f64 * d, r + j as f64 * d, r + k as f64 * d);
                     if !liquid::inside(x, domain.0, domain.1) {
                         continue;
                     }

@@ -51,7 +51,11 @@ pub enum FrothError {
 }
 
 impl FrothError {
-    pub fn invalid_argument(argument: &'static str, value: impl std::fmt::Display, allowed: &str) -> Self {
+    pub fn invalid_argument(
+        argument: &'static str,
+        value: impl std::fmt::Display,
+        allowed: &str,
+    ) -> Self {
         FrothError::InvalidArgument {
             argument,
             value: value.to_string(),
@@ -135,11 +139,14 @@ impl std::fmt::Display for Divergence {
                 )?;
             }
         }
-        write!(f, "\n  likely cause: {}\n  try: {}", self.cause, self.suggestion)
+        write!(
+            f,
+            "\n  likely cause: {}\n  try: {}",
+            self.cause, self.suggestion
+        )
     }
 }
 
 fn vec3(v: DVec3) -> String {
     format!("[{:.4e}, {:.4e}, {:.4e}]", v.x, v.y, v.z)
 }
-

@@ -74,7 +74,13 @@ impl Estimate {
             .pours
             .iter()
             .map(|e| {
-                std::f64::consts::PI * 0.25 * e.diameter * e.diameter * e.speed * active(e.start, e.stop) / v0
+                std::f64::consts::PI
+                    * 0.25
+                    * e.diameter
+                    * e.diameter
+                    * e.speed
+                    * active(e.start, e.stop)
+                    / v0
             })
             .sum();
         let liquid = (blocks + poured).min(domain_volume / v0);
@@ -92,7 +98,11 @@ impl Estimate {
         let n_cells = cells(p.domain_min.x, p.domain_max.x)
             * cells(p.domain_min.y, p.domain_max.y)
             * cells(p.domain_min.z, p.domain_max.z);
-        let grids = if p.bubbles.as_ref().is_some_and(|b| b.hindered_exponent > 0.0) {
+        let grids = if p
+            .bubbles
+            .as_ref()
+            .is_some_and(|b| b.hindered_exponent > 0.0)
+        {
             2.0
         } else {
             1.0
@@ -140,7 +150,15 @@ impl Estimate {
                 .sum::<f64>()
                 + p.pours
                     .iter()
-                    .map(|e| std::f64::consts::PI * 0.25 * e.diameter * e.diameter * e.speed * active(e.start, e.stop) * e.gas)
+                    .map(|e| {
+                        std::f64::consts::PI
+                            * 0.25
+                            * e.diameter
+                            * e.diameter
+                            * e.speed
+                            * active(e.start, e.stop)
+                            * e.gas
+                    })
                     .sum::<f64>();
             let excess = p
                 .fluid_blocks
@@ -151,7 +169,8 @@ impl Estimate {
                 - lp.gas_saturation;
             let r_min = nucl.min_radius.max(1e-6);
             let v_min = crate::bubbles::volume_of(r_min);
-            let per_site_rate = crate::nucleation::collection_rate(r_min, lp.gas_diffusivity, excess) / v_min;
+            let per_site_rate =
+                crate::nucleation::collection_rate(r_min, lp.gas_diffusivity, excess) / v_min;
             let horizon = if end.is_finite() { end } else { 0.0 };
             let nucleated = (sites * per_site_rate * horizon).min(gas / v_min);
             if nucleated > 0.0 {
@@ -187,7 +206,11 @@ impl Estimate {
         Err(FrothError::TooLarge {
             what: worst.parameter.clone(),
             estimate: format!("{:.3e} {}", worst.count, worst.what),
-            needed: format!("{} of memory ({} for the whole run)", bytes(worst.bytes), bytes(total)),
+            needed: format!(
+                "{} of memory ({} for the whole run)",
+                bytes(worst.bytes),
+                bytes(total)
+            ),
             limit: bytes(limit as f64),
             limit_what: "this machine has".into(),
             advice: worst.advice.clone(),
@@ -240,6 +263,9 @@ mod tests {
         let e = Estimate::of(&block(1.0, 1e-5));
         let err = e.check(24_000_000_000).unwrap_err().to_string();
         assert!(err.contains("liquid.particle_radius = 0.00001 m"), "{err}");
-        assert!(err.contains("liquid particles") && err.contains("this machine has"), "{err}");
+        assert!(
+            err.contains("liquid particles") && err.contains("this machine has"),
+            "{err}"
+        );
     }
 }

@@ -33,7 +33,10 @@ pub fn speed_scale(p: &WorldParams) -> (f64, String) {
     } else {
         0.0
     };
-    let mut best = ((2.0 * g * height).sqrt(), format!("sqrt(2 |g| H) with H = {height:.4} m, the domain's height"));
+    let mut best = (
+        (2.0 * g * height).sqrt(),
+        format!("sqrt(2 |g| H) with H = {height:.4} m, the domain's height"),
+    );
     let mut consider = |v: f64, what: String| {
         if v.is_finite() && v > best.0 {
             best = (v, what);
@@ -69,7 +72,12 @@ pub fn speed_scale(p: &WorldParams) -> (f64, String) {
 /// The first (lowest index) particle whose position or velocity is not finite or whose speed
 /// exceeds `limit`, with what is wrong. Deterministic: the lowest failing index is reported
 /// whatever the thread count.
-pub fn first_bad(x: &[DVec3], v: &[DVec3], extra: Option<&[f64]>, limit: f64) -> Option<(usize, String)> {
+pub fn first_bad(
+    x: &[DVec3],
+    v: &[DVec3],
+    extra: Option<&[f64]>,
+    limit: f64,
+) -> Option<(usize, String)> {
     let i = (0..x.len())
         .into_par_iter()
         .filter(|&i| {
@@ -118,7 +126,13 @@ pub fn nearest(x: &[DVec3], v: &[DVec3], id: &[u64], i: usize) -> Vec<Neighbour>
 
 /// The likely cause of a failure in `stage` of a scene `p` at time step `dt`, and what to
 /// change.
-pub fn diagnose(p: &WorldParams, stage: Stage, kind: Option<Kind>, dt: f64, speed_scale: f64) -> (String, String) {
+pub fn diagnose(
+    p: &WorldParams,
+    stage: Stage,
+    kind: Option<Kind>,
+    dt: f64,
+    speed_scale: f64,
+) -> (String, String) {
     let lp = &p.liquid;
     let h = lp.support();
     let ts = "lower time_step.cfl (now {cfl}) or time_step.max (now {max} s)"
@@ -176,7 +190,10 @@ mod tests {
         let p = WorldParams::default();
         let (v, what) = speed_scale(&p);
         // Domain [-1, 1]^3, gravity 9.81 along -z: sqrt(2 * 9.81 * 2).
-        assert!((v - (2.0f64 * 9.81 * 2.0).sqrt()).abs() < 1e-12, "{v} {what}");
+        assert!(
+            (v - (2.0f64 * 9.81 * 2.0).sqrt()).abs() < 1e-12,
+            "{v} {what}"
+        );
     }
 
     #[test]

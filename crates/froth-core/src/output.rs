@@ -51,9 +51,9 @@ impl World {
                 .iter()
                 .filter(|c| !c.stored)
                 .map(|c| {
-                    let v = self
-                        .derive(store, c.name)
-                        .unwrap_or_else(|| panic!("derived column {store}.{} has no computation", c.name));
+                    let v = self.derive(store, c.name).unwrap_or_else(|| {
+                        panic!("derived column {store}.{} has no computation", c.name)
+                    });
                     (c.name, v)
                 })
                 .collect()
@@ -66,9 +66,19 @@ impl World {
 
     /// The frames of this moment: the liquid's, and the bubbles' when the scene has bubbles.
     pub fn frames<'a>(&'a self, d: &'a Derived) -> Vec<Frame<'a>> {
-        let mut out = vec![frame("liquid", LiquidParticles::COLUMNS, |n| self.liquid().column(n), &d.liquid)];
+        let mut out = vec![frame(
+            "liquid",
+            LiquidParticles::COLUMNS,
+            |n| self.liquid().column(n),
+            &d.liquid,
+        )];
         if self.params().bubbles.is_some() {
-            out.push(frame("bubbles", BubbleParticles::COLUMNS, |n| self.bubbles().column(n), &d.bubbles));
+            out.push(frame(
+                "bubbles",
+                BubbleParticles::COLUMNS,
+                |n| self.bubbles().column(n),
+                &d.bubbles,
+            ));
         }
         out
     }
@@ -80,10 +90,16 @@ impl World {
         })?;
         let info = t.iter().find(|c| c.name == name).ok_or_else(|| {
             let names: Vec<&str> = t.iter().map(|c| c.name).collect();
-            FrothError::invalid_argument("column", name, &format!("a column of {store}: {}", names.join(", ")))
+            FrothError::invalid_argument(
+                "column",
+                name,
+                &format!("a column of {store}: {}", names.join(", ")),
+            )
         })?;
         if !info.stored {
-            return Ok(self.derive(store, name).expect("every derived column is computed"));
+            return Ok(self
+                .derive(store, name)
+                .expect("every derived column is computed"));
         }
         let data = match store {
             "liquid" => self.liquid().column(name),

@@ -66,9 +66,7 @@ pub enum SurfaceTension {
     #[default]
     None,
     /// Akinci, Akinci & Teschner (2013): cohesion and curvature minimisation, coefficient gamma.
-    Akinci2013 {
-        coefficient: f64,
-    },
+    Akinci2013 { coefficient: f64 },
 }
 
 #[derive(Clone, Debug)]
@@ -226,16 +224,32 @@ impl WorldParams {
         let v3 = |v: DVec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
         let lp = &self.liquid;
         if !(lp.particle_radius > 0.0 && lp.particle_radius.is_finite()) {
-            return bad("liquid.particle_radius", format!("{} m", lp.particle_radius), "a positive length");
+            return bad(
+                "liquid.particle_radius",
+                format!("{} m", lp.particle_radius),
+                "a positive length",
+            );
         }
         if !(lp.rest_density > 0.0 && lp.rest_density.is_finite()) {
-            return bad("liquid.rest_density", format!("{} kg/m^3", lp.rest_density), "a positive density");
+            return bad(
+                "liquid.rest_density",
+                format!("{} kg/m^3", lp.rest_density),
+                "a positive density",
+            );
         }
         if !(2.0..=8.0).contains(&lp.support_factor) {
-            return bad("liquid.support_factor", lp.support_factor.to_string(), "in [2, 8]");
+            return bad(
+                "liquid.support_factor",
+                lp.support_factor.to_string(),
+                "in [2, 8]",
+            );
         }
         if !self.gravity.is_finite() || self.gravity.length() > 1e4 {
-            return bad("simulation.gravity", format!("{} m/s^2", v3(self.gravity)), "a finite vector of at most 1e4 m/s^2");
+            return bad(
+                "simulation.gravity",
+                format!("{} m/s^2", v3(self.gravity)),
+                "a finite vector of at most 1e4 m/s^2",
+            );
         }
         if !(self.domain_min.is_finite() && self.domain_max.is_finite())
             || self.domain_min.cmpge(self.domain_max).any()
@@ -258,22 +272,47 @@ impl WorldParams {
             );
         }
         for (k, b) in self.fluid_blocks.iter().enumerate() {
-            if !(b.min.is_finite() && b.max.is_finite() && b.velocity.is_finite() && b.gas.is_finite() && b.gas >= 0.0) {
-                return bad(&format!("fluid[{k}]"), format!("{b:?}"), "finite corners and velocity, gas >= 0");
+            if !(b.min.is_finite()
+                && b.max.is_finite()
+                && b.velocity.is_finite()
+                && b.gas.is_finite()
+                && b.gas >= 0.0)
+            {
+                return bad(
+                    &format!("fluid[{k}]"),
+                    format!("{b:?}"),
+                    "finite corners and velocity, gas >= 0",
+                );
             }
         }
         for (k, e) in self.pours.iter().enumerate() {
             if !(e.position.is_finite() && e.direction.is_finite() && e.direction.length() > 0.0) {
-                return bad(&format!("emitter[{k}].direction"), v3(e.direction), "a finite, non-zero vector");
+                return bad(
+                    &format!("emitter[{k}].direction"),
+                    v3(e.direction),
+                    "a finite, non-zero vector",
+                );
             }
-            if !(e.diameter > 0.0 && e.diameter.is_finite() && e.speed > 0.0 && e.speed.is_finite() && e.gas >= 0.0 && e.gas.is_finite()) {
-                return bad(&format!("emitter[{k}]"), format!("{e:?}"), "positive finite diameter and speed, gas >= 0");
+            if !(e.diameter > 0.0
+                && e.diameter.is_finite()
+                && e.speed > 0.0
+                && e.speed.is_finite()
+                && e.gas >= 0.0
+                && e.gas.is_finite())
+            {
+                return bad(
+                    &format!("emitter[{k}]"),
+                    format!("{e:?}"),
+                    "positive finite diameter and speed, gas >= 0",
+                );
             }
         }
         for s in &self.solids {
             if let Some(m) = &s.motion {
                 if m.keyframes.is_empty()
-                    || m.keyframes.iter().any(|f| !(f.time.is_finite() && f.position.is_finite() && f.rotation.is_finite()))
+                    || m.keyframes.iter().any(|f| {
+                        !(f.time.is_finite() && f.position.is_finite() && f.rotation.is_finite())
+                    })
                 {
                     return bad(
                         &format!("solid '{}'.motion.keyframes", s.name),
@@ -283,7 +322,11 @@ impl WorldParams {
                 }
             }
             if !(s.position.is_finite() && s.rotation.is_finite()) {
-                return bad(&format!("solid '{}'.position", s.name), v3(s.position), "finite");
+                return bad(
+                    &format!("solid '{}'.position", s.name),
+                    v3(s.position),
+                    "finite",
+                );
             }
         }
         if let Some(bp) = &self.bubbles {
@@ -296,7 +339,11 @@ impl WorldParams {
                 );
             }
             if !(n.site_density >= 0.0 && n.site_density.is_finite()) {
-                return bad("bubbles.nucleation.site_density", n.site_density.to_string(), "a finite number >= 0 per m^2");
+                return bad(
+                    "bubbles.nucleation.site_density",
+                    n.site_density.to_string(),
+                    "a finite number >= 0 per m^2",
+                );
             }
             for (k, src) in bp.sources.iter().enumerate() {
                 if !(src.min.is_finite() && src.max.is_finite())
@@ -306,11 +353,24 @@ impl WorldParams {
                     return bad(
                         &format!("bubbles.source[{k}]"),
                         format!("{} .. {} m", v3(src.min), v3(src.max)),
-                        &format!("a box that overlaps the domain {} .. {} m", v3(self.domain_min), v3(self.domain_max)),
+                        &format!(
+                            "a box that overlaps the domain {} .. {} m",
+                            v3(self.domain_min),
+                            v3(self.domain_max)
+                        ),
                     );
                 }
-                if !(src.rate >= 0.0 && src.rate.is_finite() && src.min_radius > 0.0 && src.min_radius <= src.max_radius && src.max_radius.is_finite()) {
-                    return bad(&format!("bubbles.source[{k}]"), format!("{src:?}"), "rate >= 0, 0 < min_radius <= max_radius");
+                if !(src.rate >= 0.0
+                    && src.rate.is_finite()
+                    && src.min_radius > 0.0
+                    && src.min_radius <= src.max_radius
+                    && src.max_radius.is_finite())
+                {
+                    return bad(
+                        &format!("bubbles.source[{k}]"),
+                        format!("{src:?}"),
+                        "rate >= 0, 0 < min_radius <= max_radius",
+                    );
                 }
             }
         }

@@ -147,7 +147,12 @@ impl World {
                 )));
             }
         }
-        if let Some(&g) = liquid.particles.guide.iter().find(|&&g| g as usize > w.emitters.pours.len()) {
+        if let Some(&g) = liquid
+            .particles
+            .guide
+            .iter()
+            .find(|&&g| g as usize > w.emitters.pours.len())
+        {
             return Err(FrothError::State(format!(
                 "a liquid particle is guided by emitter {g}, the scene has {}",
                 w.emitters.pours.len()
@@ -160,8 +165,15 @@ impl World {
         carb.sites
             .consistent_len()
             .map_err(|e| FrothError::State(format!("the sites' {e}")))?;
-        if carb.sites.body.iter().any(|&b| b as usize >= w.solids.bodies.len()) {
-            return Err(FrothError::State("a nucleation site is on a solid the scene does not have".into()));
+        if carb
+            .sites
+            .body
+            .iter()
+            .any(|&b| b as usize >= w.solids.bodies.len())
+        {
+            return Err(FrothError::State(
+                "a nucleation site is on a solid the scene does not have".into(),
+            ));
         }
         if w.params.bubbles.is_none() && !(carb.bubbles.is_empty() && carb.sites.is_empty()) {
             return Err(FrothError::State("it has bubbles, the scene none".into()));
@@ -195,13 +207,14 @@ impl World {
         let res = Resolution::new(lp.kernel, lp.particle_radius, lp.support_factor);
         let (solids, grid) = pool.install(|| -> Result<_, FrothError> {
             let solids = Solids::new(&params.solids, &res, 0.0)?;
-            let grid = Grid::new(params.domain_min, params.domain_max, res.support()).map_err(|e| {
-                FrothError::InvalidParameter {
-                    parameter: "liquid.particle_radius".into(),
-                    value: format!("{} m", lp.particle_radius),
-                    allowed: e.0,
-                }
-            })?;
+            let grid =
+                Grid::new(params.domain_min, params.domain_max, res.support()).map_err(|e| {
+                    FrothError::InvalidParameter {
+                        parameter: "liquid.particle_radius".into(),
+                        value: format!("{} m", lp.particle_radius),
+                        allowed: e.0,
+                    }
+                })?;
             Ok((solids, grid))
         })?;
         let (speed_scale, why) = guard::speed_scale(&params);
@@ -292,20 +305,28 @@ impl World {
     /// Physical density [kg/m^3] of each liquid particle at its current position.
     pub fn densities(&mut self) -> Vec<f64> {
         let pool = std::sync::Arc::clone(&self.pool);
-        pool.install(|| self.liquid.densities(&self.params.liquid, &self.res, &self.solids))
+        pool.install(|| {
+            self.liquid
+                .densities(&self.params.liquid, &self.res, &self.solids)
+        })
     }
 
     /// Physical pressure [Pa] of each liquid particle (the last solve's accumulated pressure).
     pub fn pressures(&mut self) -> Vec<f64> {
         let pool = std::sync::Arc::clone(&self.pool);
-        pool.install(|| self.liquid.pressures(&self.params.liquid, &self.res, &self.solids))
+        pool.install(|| {
+            self.liquid
+                .pressures(&self.params.liquid, &self.res, &self.solids)
+        })
     }
 
     /// Runs `f` as stage `stage`, adding its wall time to the stage's timer.
     fn stage<R>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> R) -> R {
         let clock = std::time::Instant::now();
         let r = f(self);
-        self.counters.timings.add(stage, clock.elapsed().as_secs_f64());
+        self.counters
+            .timings
+            .add(stage, clock.elapsed().as_secs_f64());
         r
     }
 
@@ -338,22 +359,33 @@ impl World {
     fn step_stages(&mut self, limit: f64) -> Result<f64, FrothError> {
         let sort = self.counters.steps % self.params.sort_interval.max(1) as u64 == 0;
         // 1-2. neighbourhood, density and factor
-        self.stage(Stage::Neighbours, |w| w.liquid.update_neighbours(&w.res, &w.solids, sort));
-        self.stage(Stage::Density, |w| w.liquid.compute_density(&w.res, &w.solids));
+        self.stage(Stage::Neighbours, |w| {
+            w.liquid.update_neighbours(&w.res, &w.solids, sort)
+        });
+        self.stage(Stage::Density, |w| {
+            w.liquid.compute_density(&w.res, &w.solids)
+        });
         // 3-4. time step; the bodies' velocities over it enter the solid contacts
         let dt = self.stage(Stage::TimeStep, |w| w.time_step(limit));
         self.stage(Stage::Bodies, |w| w.bodies_over(dt));
         // 5. divergence-free solve
-        self.stage(Stage::DivergenceSolve, |w| w.pressure_solve(Phase::Divergence, dt));
+        self.stage(Stage::DivergenceSolve, |w| {
+            w.pressure_solve(Phase::Divergence, dt)
+        });
         self.guard_liquid(Stage::DivergenceSolve, dt)?;
         // 6-7. non-pressure accelerations, predicted velocities; pressure
         self.stage(Stage::NonPressure, |w| w.predict(dt));
-        self.stage(Stage::PressureSolve, |w| w.pressure_solve(Phase::Density, dt));
+        self.stage(Stage::PressureSolve, |w| {
+            w.pressure_solve(Phase::Density, dt)
+        });
         self.guard_liquid(Stage::PressureSolve, dt)?;
         self.guard_compression(dt)?;
         // 8. guided streams, gas diffusion (eq. (8)), degassing
         self.stage(Stage::Streams, |w| w.guide_streams());
-        self.stage(Stage::GasDiffusion, |w| w.liquid.diffuse_gas(&w.params.liquid, &w.res, &w.solids, dt));
+        self.stage(Stage::GasDiffusion, |w| {
+            w.liquid
+                .diffuse_gas(&w.params.liquid, &w.res, &w.solids, dt)
+        });
         self.stage(Stage::Degassing, |w| w.degas(dt));
         // 9. carbonation
         if self.params.bubbles.is_some() {
@@ -381,7 +413,9 @@ impl World {
 
     /// Stages 5 and 7: one phase of the pressure solve, its figures into the counters.
     fn pressure_solve(&mut self, phase: Phase, dt: f64) {
-        let rep = self.liquid.pressure_solve(&self.params.liquid, phase, &self.res, &self.solids, dt);
+        let rep =
+            self.liquid
+                .pressure_solve(&self.params.liquid, phase, &self.res, &self.solids, dt);
         let (Some(rep), c) = (rep, &mut self.counters) else {
             return;
         };
@@ -404,7 +438,8 @@ impl World {
     /// Stage 6: gravity, viscosity, wall friction, surface tension -> predicted velocities.
     fn predict(&mut self, dt: f64) {
         let g = self.params.gravity;
-        self.liquid.predict(&self.params.liquid, g, &self.res, &self.solids, dt);
+        self.liquid
+            .predict(&self.params.liquid, g, &self.res, &self.solids, dt);
     }
 
     /// Stage 8: stream particles near their nozzle keep its velocity.
@@ -512,7 +547,8 @@ impl World {
         let v = &self.liquid().v;
         let mut vmax = reduce::max(v.len(), 0.0, |i| v[i].length());
         if self.solids.any_moving {
-            vmax = vmax.max(self.solids.max_speed());
+            // Over the longest step this one can be: the bodies have no velocities for it yet.
+            vmax = vmax.max(self.solids.speed_over(self.time, ts.max_dt.min(limit)));
         }
         vmax = vmax.max(self.emitters.active_speed(self.time));
         vmax += self.params.gravity.length() * self.counters.last_dt.max(ts.min_dt);
@@ -568,16 +604,39 @@ impl World {
         Err(self.diverged(Stage::PressureSolve, None, 0, problem, dt))
     }
 
-    fn diverged(&self, stage: Stage, kind: Option<Kind>, i: usize, problem: String, dt: f64) -> FrothError {
-        let (cause, suggestion) = guard::diagnose(&self.params, stage, kind, dt, self.speed_limit / guard::SPEED_FACTOR);
+    fn diverged(
+        &self,
+        stage: Stage,
+        kind: Option<Kind>,
+        i: usize,
+        problem: String,
+        dt: f64,
+    ) -> FrothError {
+        let (cause, suggestion) = guard::diagnose(
+            &self.params,
+            stage,
+            kind,
+            dt,
+            self.speed_limit / guard::SPEED_FACTOR,
+        );
         let (id, position, velocity, neighbours) = match kind {
             Some(Kind::Liquid) => {
                 let p = self.liquid();
-                (p.id[i], p.x[i], p.v[i], guard::nearest(&p.x, &p.v, &p.id, i))
+                (
+                    p.id[i],
+                    p.x[i],
+                    p.v[i],
+                    guard::nearest(&p.x, &p.v, &p.id, i),
+                )
             }
             Some(Kind::Bubble) => {
                 let b = self.bubbles();
-                (b.id[i], b.x[i], b.v[i], guard::nearest(&b.x, &b.v, &b.id, i))
+                (
+                    b.id[i],
+                    b.x[i],
+                    b.v[i],
+                    guard::nearest(&b.x, &b.v, &b.id, i),
+                )
             }
             None => (0, DVec3::ZERO, DVec3::ZERO, Vec::new()),
         };
@@ -602,7 +661,9 @@ impl World {
         self.guard_liquid(Stage::Neighbours, 0.0)?;
         self.guard_bubbles(Stage::Commit, 0.0)?;
         let p = self.liquid();
-        if let Some(i) = (0..p.len()).find(|&i| !(p.p_density[i].is_finite() && p.p_divergence[i].is_finite())) {
+        if let Some(i) =
+            (0..p.len()).find(|&i| !(p.p_density[i].is_finite() && p.p_divergence[i].is_finite()))
+        {
             return Err(self.diverged(
                 Stage::Neighbours,
                 Some(Kind::Liquid),
@@ -616,7 +677,13 @@ impl World {
 
     /// Adds a bubble (scripted scenes and tests); its gas counts as brought in by an emitter.
     /// Returns its id.
-    pub fn add_bubble(&mut self, x: DVec3, v: DVec3, radius: f64, dry: bool) -> Result<u64, FrothError> {
+    pub fn add_bubble(
+        &mut self,
+        x: DVec3,
+        v: DVec3,
+        radius: f64,
+        dry: bool,
+    ) -> Result<u64, FrothError> {
         let (lo, hi) = (self.params.domain_min, self.params.domain_max);
         if self.params.bubbles.is_none() {
             return Err(FrothError::invalid_argument(
@@ -644,7 +711,10 @@ impl World {
             return Err(FrothError::invalid_argument(
                 "velocity",
                 format!("{v} m/s"),
-                &format!("must be finite and at most the guard's limit of {} m/s", self.speed_limit),
+                &format!(
+                    "must be finite and at most the guard's limit of {} m/s",
+                    self.speed_limit
+                ),
             ));
         }
         let gas = volume_of(radius);

@@ -76,7 +76,8 @@ fn bubble_wall_restitution_matches_the_coefficient() {
             DVec3::new(0.0, 0.0, -0.05),
             r,
             true,
-        ).unwrap();
+        )
+        .unwrap();
         run_to(&mut w, 0.2);
         let v = w.bubbles().v[0];
         let measured = v.z / 0.05;
@@ -164,7 +165,10 @@ fn nucleation_rate_rises_with_concentration_and_diffusivity() {
         let mut w = World::new(p).unwrap();
         run_to(&mut w, 0.3);
         // Without growth, bursting or merging, bubbles hold what the sites gave them.
-        (w.counters().nucleated, w.gas_at_sites() + w.gas_in_bubbles())
+        (
+            w.counters().nucleated,
+            w.gas_at_sites() + w.gas_in_bubbles(),
+        )
     };
     let (base, q_base) = count(0.1, 1e-5);
     let (rich, q_rich) = count(0.2, 1e-5);
@@ -209,7 +213,8 @@ fn burst_counts_follow_the_half_life() {
             DVec3::ZERO,
             1e-3,
             true,
-        ).unwrap();
+        )
+        .unwrap();
     }
     let gas0 = w.gas_in_bubbles();
     for (t, p_survive) in [(0.2, 0.5), (0.4, 0.25)] {
@@ -446,7 +451,8 @@ fn dry_bubbles_cling_to_walls() {
         let mut w = World::new(p).unwrap();
         let r = 1e-3;
         // Touching the x = 0 wall, 8 cm up.
-        w.add_bubble(DVec3::new(0.999 * r, 0.025, 0.08), DVec3::ZERO, r, true).unwrap();
+        w.add_bubble(DVec3::new(0.999 * r, 0.025, 0.08), DVec3::ZERO, r, true)
+            .unwrap();
         run_to(&mut w, 0.2);
         0.08 - w.bubbles().x[0].z
     };
@@ -486,7 +492,8 @@ fn two_way_coupling_conserves_momentum() {
             v0,
             0.8e-3,
             false,
-        ).unwrap();
+        )
+        .unwrap();
     }
     let m_p = w.particle_mass();
     let liquid_momentum = |w: &World| w.liquid().v.iter().fold(DVec3::ZERO, |a, &v| a + v * m_p);
@@ -586,7 +593,10 @@ fn sites_on_moving_bodies_release_bubbles_where_the_body_is() {
                 assert_eq!(s.body[k - 1], 1);
                 assert!(s.released[k - 1] >= 1);
                 let at = pos + rot * (s.local_x[k - 1] + s.local_normal[k - 1] * (1.001 * r));
-                assert!((at - w.bubbles().x[i]).length() < 1e-9, "bubble not at its site {k}");
+                assert!(
+                    (at - w.bubbles().x[i]).length() < 1e-9,
+                    "bubble not at its site {k}"
+                );
                 checked += 1;
             }
         }
@@ -655,7 +665,8 @@ fn corner_collision_reflects_both_components_with_the_restitution() {
         DVec3::new(-v0, 0.0, -v0),
         r,
         true,
-    ).unwrap();
+    )
+    .unwrap();
     run_to(&mut w, 0.2);
     let v = w.bubbles().v[0];
     eprintln!(

@@ -27,8 +27,8 @@ fn run(pressure: froth_core::params::PressureSolver, t_end: f64) -> (World, f64)
 fn check_pressure(w: &mut World, tol_rel: f64) {
     let rho0 = w.params().liquid.rest_density;
     let g = 9.81;
-    let top =
-        w.liquid().x.iter().map(|x| x.z).fold(f64::MIN, f64::max) + w.params().liquid.particle_radius;
+    let top = w.liquid().x.iter().map(|x| x.z).fold(f64::MIN, f64::max)
+        + w.params().liquid.particle_radius;
     let p = w.pressures();
     // Compare in the lower two thirds, away from the walls' first layer.
     let (mut err2, mut ref2, mut count) = (0.0, 0.0, 0);
@@ -91,7 +91,8 @@ fn wcsph_column_is_hydrostatic() {
     let (mut w, vmax) = run(pressure, 1.0);
     println!(
         "wcsph steps {} mean compression {:.2e} vmax(late) {vmax:.4}",
-        w.counters().steps, w.counters().density_error
+        w.counters().steps,
+        w.counters().density_error
     );
     // Weak compressibility: rho/rho0 - 1 ~ g H / c^2 = 0.3 % at the bottom.
     assert!(w.counters().density_error < 0.01);

@@ -112,9 +112,16 @@ fn assert_same(a: &World, b: &World) {
 fn restore_continues_bit_for_bit() {
     let mut a = World::new(everything(2)).unwrap();
     run_to(&mut a, 0.06);
-    assert!(a.bubbles().len() > 50, "too few bubbles to test: {}", a.bubbles().len());
+    assert!(
+        a.bubbles().len() > 50,
+        "too few bubbles to test: {}",
+        a.bubbles().len()
+    );
     let c = a.counters();
-    assert!(c.nucleated > 0 && c.sourced > 0 && c.coalesced + c.split + c.burst > 0, "{c:?}");
+    assert!(
+        c.nucleated > 0 && c.sourced > 0 && c.coalesced + c.split + c.burst > 0,
+        "{c:?}"
+    );
     let saved = a.state().into_owned();
     let mut b = World::restore(everything(1), saved).unwrap();
     assert_same(&a, &b);
@@ -145,7 +152,16 @@ fn step_refuses_a_negative_nan_or_too_short_limit() {
     // 3.6e-30 s: found by tests/test_fuzz_api.py, a step that short blew the pressure solve up.
     for bad in [-1.0, 0.0, f64::NAN, f64::NEG_INFINITY, 3.6e-30, 1e-7] {
         let e = w.step(bad).unwrap_err();
-        assert!(matches!(e, FrothError::InvalidArgument { argument: "max_dt", .. }), "{bad}: {e}");
+        assert!(
+            matches!(
+                e,
+                FrothError::InvalidArgument {
+                    argument: "max_dt",
+                    ..
+                }
+            ),
+            "{bad}: {e}"
+        );
     }
     assert_eq!(w.time(), 0.0);
     assert!(w.step(f64::INFINITY).unwrap() > 0.0);
@@ -166,7 +182,10 @@ fn add_bubble_refuses_what_the_domain_cannot_hold_and_the_world_goes_on() {
     ];
     for (x, r, what) in cases {
         let e = w.add_bubble(x, DVec3::ZERO, r, false).unwrap_err();
-        assert!(matches!(&e, FrothError::InvalidArgument { argument, .. } if *argument == what), "{x} {r}: {e}");
+        assert!(
+            matches!(&e, FrothError::InvalidArgument { argument, .. } if *argument == what),
+            "{x} {r}: {e}"
+        );
     }
     assert_eq!(w.bubbles().len(), 0);
     w.add_bubble(inside, DVec3::ZERO, 1e-3, false).unwrap();
@@ -193,10 +212,16 @@ fn a_blow_up_is_reported_not_removed() {
     let text = e.to_string();
     eprintln!("{text}");
     assert!(text.contains("in stage divergence_solve"), "{text}");
-    assert!(text.contains("nearest neighbours") && text.contains("try:"), "{text}");
+    assert!(
+        text.contains("nearest neighbours") && text.contains("try:"),
+        "{text}"
+    );
     assert!(d.kind.is_some() && d.id <= id + n as u64, "{text}");
     let again = w.step(0.01).unwrap_err();
-    assert!(again.to_string().contains("an earlier step failed"), "{again}");
+    assert!(
+        again.to_string().contains("an earlier step failed"),
+        "{again}"
+    );
 }
 
 /// Regression: a WCSPH run at speed_of_sound = 0.01 m/s reached a 205 % density error with no
@@ -222,7 +247,10 @@ fn a_collapsing_wcsph_liquid_stops_with_a_diagnostic() {
     let text = e.to_string();
     eprintln!("{text}");
     assert!(matches!(e, FrothError::Diverged(_)), "{text}");
-    assert!(text.contains("compressed by") && text.contains("speed_of_sound"), "{text}");
+    assert!(
+        text.contains("compressed by") && text.contains("speed_of_sound"),
+        "{text}"
+    );
 }
 
 /// Regression: NaN gravity wrote NaN pressures into frame 0, and a NaN keyframe did the same.
@@ -231,13 +259,20 @@ fn nan_gravity_and_nan_keyframes_are_refused() {
     let mut p = common::column(0.01, DVec3::splat(0.1), common::dfsph(), 1);
     p.gravity = DVec3::new(0.0, 0.0, f64::NAN);
     let e = World::new(p).err().expect("refused");
-    assert!(e.to_string().starts_with("simulation.gravity = [0, 0, NaN]"), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with("simulation.gravity = [0, 0, NaN]"),
+        "{e}"
+    );
     let mut p = everything(1);
     if let Some(m) = &mut p.solids[1].motion {
         m.keyframes[1].position.x = f64::NAN;
     }
     let e = World::new(p).err().expect("refused");
-    assert!(e.to_string().contains("solid 'paddle'.motion.keyframes"), "{e}");
+    assert!(
+        e.to_string().contains("solid 'paddle'.motion.keyframes"),
+        "{e}"
+    );
 }
 
 /// Regression: `particle_radius = 1 mm` in a 1 m box allocated for 76 s and then aborted on a
@@ -248,12 +283,22 @@ fn a_run_too_large_for_the_machine_is_refused_before_allocating() {
     p.memory_limit = 24_000_000_000;
     let clock = std::time::Instant::now();
     let e = World::new(p).err().expect("refused");
-    assert!(clock.elapsed().as_secs_f64() < 1.0, "took {:?}", clock.elapsed());
+    assert!(
+        clock.elapsed().as_secs_f64() < 1.0,
+        "took {:?}",
+        clock.elapsed()
+    );
     let text = e.to_string();
     eprintln!("{text}");
     assert!(matches!(e, FrothError::TooLarge { .. }), "{text}");
-    assert!(text.starts_with("liquid.particle_radius = 0.001 m"), "{text}");
-    assert!(text.contains("liquid particles") && text.contains("24.000 GB"), "{text}");
+    assert!(
+        text.starts_with("liquid.particle_radius = 0.001 m"),
+        "{text}"
+    );
+    assert!(
+        text.contains("liquid particles") && text.contains("24.000 GB"),
+        "{text}"
+    );
 }
 
 /// Regression: `--threads 5000` started 5000 threads; a world uses at most the machine's cores.
@@ -263,4 +308,28 @@ fn threads_are_capped_at_the_cores() {
     let w = World::new(p).unwrap();
     let cores = std::thread::available_parallelism().unwrap().get();
     assert_eq!(w.threads(), cores);
+}
+
+/// Regression: the CFL condition read the bodies' speeds before they were set for the step,
+/// so a body moving fast through liquid at rest did not shorten the step at all (a 20 m/s
+/// paddle took 1 ms steps, crossing 2 cm, a full particle spacing, in one).
+#[test]
+fn the_time_step_obeys_the_speed_of_moving_bodies() {
+    let mut p = everything(1);
+    p.pours.clear();
+    p.bubbles = None;
+    if let Some(m) = &mut p.solids[1].motion {
+        m.keyframes[1].position = m.keyframes[0].position + DVec3::new(2.0, 0.0, 0.0);
+        m.keyframes[1].rotation = DQuat::IDENTITY;
+        m.keyframes[1].time = 0.1;
+    }
+    let d = 2.0 * p.liquid.particle_radius;
+    let cfl = p.time_step.cfl;
+    let mut w = World::new(p).unwrap();
+    let dt = w.step(1.0).unwrap();
+    let allowed = cfl * 0.4 * d / 20.0;
+    assert!(
+        dt <= allowed * (1.0 + 1e-9),
+        "a step of {dt} s with a 20 m/s body; the CFL allows {allowed} s"
+    );
 }

@@ -109,7 +109,9 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, State<'static>), String> {
         ));
     }
     let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
-    let end = 20u64.checked_add(len).filter(|&e| e + 4 == bytes.len() as u64);
+    let end = 20u64
+        .checked_add(len)
+        .filter(|&e| e + 4 == bytes.len() as u64);
     let Some(end) = end else {
         return Err(format!(
             "the file is {} bytes, its header says {} (truncated or damaged)",
@@ -121,9 +123,12 @@ pub fn decode(bytes: &[u8]) -> Result<(Header, State<'static>), String> {
     let stored = u32::from_le_bytes(bytes[end..end + 4].try_into().expect("4 bytes"));
     let crc = crc32fast::hash(&bytes[..end]);
     if crc != stored {
-        return Err(format!("checksum mismatch (stored {stored:08x}, computed {crc:08x}): the file is damaged"));
+        return Err(format!(
+            "checksum mismatch (stored {stored:08x}, computed {crc:08x}): the file is damaged"
+        ));
     }
-    let body: Body = postcard::from_bytes(&bytes[20..end]).map_err(|e| format!("cannot read its state: {e}"))?;
+    let body: Body =
+        postcard::from_bytes(&bytes[20..end]).map_err(|e| format!("cannot read its state: {e}"))?;
     Ok((body.header.into_owned(), body.state))
 }
 
@@ -147,7 +152,11 @@ pub fn list(run_dir: &Path) -> Vec<(u64, PathBuf)> {
         .filter_map(|e| e.ok())
         .filter_map(|e| {
             let name = e.file_name().into_string().ok()?;
-            let frame = name.strip_prefix("frame_")?.strip_suffix(".ckpt")?.parse().ok()?;
+            let frame = name
+                .strip_prefix("frame_")?
+                .strip_suffix(".ckpt")?
+                .parse()
+                .ok()?;
             Some((frame, e.path()))
         })
         .collect();
@@ -165,12 +174,17 @@ pub fn save(run_dir: &Path, header: &Header, state: &State) -> Result<PathBuf, I
     write_atomic(&path, &bytes)?;
     let (back, _) = read(&path)?;
     if &back != header {
-        return Err(IoError::new(&path, "read back, it differs from what was written"));
+        return Err(IoError::new(
+            &path,
+            "read back, it differs from what was written",
+        ));
     }
     let all = list(run_dir);
     if all.len() > KEEP {
         for (_, old) in &all[..all.len() - KEEP] {
-            std::fs::remove_file(old).map_err(|e| IoError::new(old, format!("cannot remove this older checkpoint: {e}")))?;
+            std::fs::remove_file(old).map_err(|e| {
+                IoError::new(old, format!("cannot remove this older checkpoint: {e}"))
+            })?;
         }
     }
     Ok(path)
@@ -201,7 +215,8 @@ pub fn compatible(header: &Header, scene: &str) -> Result<(), String> {
         ));
     }
     if header.scene != scene {
-        let (a, b): (Vec<&str>, Vec<&str>) = (header.scene.lines().collect(), scene.lines().collect());
+        let (a, b): (Vec<&str>, Vec<&str>) =
+            (header.scene.lines().collect(), scene.lines().collect());
         let k = (0..a.len().max(b.len()))
             .find(|&k| a.get(k) != b.get(k))
             .unwrap_or(0);
@@ -258,7 +273,10 @@ mod tests {
         assert!(decode(&bytes[..bytes.len() - 10]).is_err());
         assert!(compatible(&h2, "scene text").is_ok());
         let e = compatible(&h2, "other text").unwrap_err();
-        assert!(e.contains("line 1 was `scene text`, is `other text`"), "{e}");
+        assert!(
+            e.contains("line 1 was `scene text`, is `other text`"),
+            "{e}"
+        );
     }
 
     #[test]

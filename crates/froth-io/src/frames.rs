@@ -46,7 +46,12 @@ pub fn encode(frame: &Frame, format: Format) -> Result<Vec<u8>, String> {
 
 /// Writes frame `index` of `world` into `dir` in each format (bubbles first, then the liquid,
 /// per format), every file atomically; returns the paths written.
-pub fn write_frame(world: &mut World, dir: &Path, index: usize, formats: &[Format]) -> Result<Vec<PathBuf>, IoError> {
+pub fn write_frame(
+    world: &mut World,
+    dir: &Path,
+    index: usize,
+    formats: &[Format],
+) -> Result<Vec<PathBuf>, IoError> {
     let derived = world.derived();
     let frames = world.frames(&derived);
     let mut written = Vec::new();

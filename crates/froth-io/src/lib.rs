@@ -64,7 +64,10 @@ impl IoError {
 /// Writes `bytes` to `path` atomically (temporary file in the same folder, flushed to disk,
 /// then renamed). On failure the temporary file is removed and `path` is untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("frame");
     let tmp: PathBuf = dir.join(format!(".{name}.partial"));
     let written = (|| -> std::io::Result<()> {

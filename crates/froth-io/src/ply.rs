@@ -11,7 +11,9 @@ fn property(name: &str, d: &ColumnData, header: &mut String) {
                 *header += &format!("property float {name}_{axis}\n");
             }
         }
-        ColumnData::U64(_) | ColumnData::U32(_) | ColumnData::Bool(_) => *header += &format!("property uint {name}\n"),
+        ColumnData::U64(_) | ColumnData::U32(_) | ColumnData::Bool(_) => {
+            *header += &format!("property uint {name}\n")
+        }
         ColumnData::U8(_) => *header += &format!("property uchar {name}\n"),
     }
 }
@@ -32,7 +34,9 @@ fn value(d: &ColumnData, i: usize, out: &mut Vec<u8>) {
                 out.extend_from_slice(&(v[i][a] as f32).to_le_bytes());
             }
         }
-        ColumnData::U64(v) => out.extend_from_slice(&(v[i].min(u32::MAX as u64) as u32).to_le_bytes()),
+        ColumnData::U64(v) => {
+            out.extend_from_slice(&(v[i].min(u32::MAX as u64) as u32).to_le_bytes())
+        }
         ColumnData::U32(v) => out.extend_from_slice(&v[i].to_le_bytes()),
         ColumnData::Bool(v) => out.extend_from_slice(&(v[i] as u32).to_le_bytes()),
         ColumnData::U8(v) => out.push(v[i]),
@@ -47,12 +51,22 @@ pub fn ply_bytes(frame: &Frame) -> Vec<u8> {
          property float x\nproperty float y\nproperty float z\n"
     );
     for (name, _, d) in &frame.columns {
-        assert_eq!(d.len(), n, "column {name} has {} values for {n} points", d.len());
+        assert_eq!(
+            d.len(),
+            n,
+            "column {name} has {} values for {n} points",
+            d.len()
+        );
         property(name, d, &mut header);
     }
     header += "end_header\n";
     let mut out = header.into_bytes();
-    let per = 12 + frame.columns.iter().map(|(_, _, d)| bytes_per_item(d)).sum::<usize>();
+    let per = 12
+        + frame
+            .columns
+            .iter()
+            .map(|(_, _, d)| bytes_per_item(d))
+            .sum::<usize>();
     out.reserve(n * per);
     for i in 0..n {
         let p = frame.positions[i];
@@ -79,7 +93,10 @@ mod tests {
         let f = Frame {
             kind: "liquid",
             positions: &pos,
-            columns: vec![("density", "kg/m^3", ColumnData::F64(&rho)), ("id", "1", ColumnData::U64(&ids))],
+            columns: vec![
+                ("density", "kg/m^3", ColumnData::F64(&rho)),
+                ("id", "1", ColumnData::U64(&ids)),
+            ],
         };
         let b = ply_bytes(&f);
         let text = String::from_utf8_lossy(&b);

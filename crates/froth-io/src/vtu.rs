@@ -22,15 +22,31 @@ pub fn vtu_bytes(frame: &Frame) -> Result<Vec<u8>, String> {
     let mut attrs = Vec::new();
     for (name, _, d) in &frame.columns {
         let (elem, data) = match d {
-            ColumnData::F64(v) => (scalars(), IOBuffer::F32(v.iter().map(|&x| x as f32).collect())),
+            ColumnData::F64(v) => (
+                scalars(),
+                IOBuffer::F32(v.iter().map(|&x| x as f32).collect()),
+            ),
             ColumnData::Vec3(v) => (
                 ElementType::Vectors,
-                IOBuffer::F32(v.iter().flat_map(|p| [p.x as f32, p.y as f32, p.z as f32]).collect()),
+                IOBuffer::F32(
+                    v.iter()
+                        .flat_map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                        .collect(),
+                ),
             ),
             ColumnData::U64(v) => (scalars(), IOBuffer::U64(v.to_vec())),
-            ColumnData::U32(v) => (scalars(), IOBuffer::U64(v.iter().map(|&x| x as u64).collect())),
-            ColumnData::Bool(v) => (scalars(), IOBuffer::U64(v.iter().map(|&x| x as u64).collect())),
-            ColumnData::U8(v) => (scalars(), IOBuffer::U64(v.iter().map(|&x| x as u64).collect())),
+            ColumnData::U32(v) => (
+                scalars(),
+                IOBuffer::U64(v.iter().map(|&x| x as u64).collect()),
+            ),
+            ColumnData::Bool(v) => (
+                scalars(),
+                IOBuffer::U64(v.iter().map(|&x| x as u64).collect()),
+            ),
+            ColumnData::U8(v) => (
+                scalars(),
+                IOBuffer::U64(v.iter().map(|&x| x as u64).collect()),
+            ),
         };
         attrs.push(Attribute::DataArray(DataArray {
             name: name.to_string(),
@@ -59,7 +75,8 @@ pub fn vtu_bytes(frame: &Frame) -> Result<Vec<u8>, String> {
         }),
     };
     let mut out: Vec<u8> = Vec::new();
-    vtk.write_xml(&mut out).map_err(|e| format!("cannot encode VTU: {e}"))?;
+    vtk.write_xml(&mut out)
+        .map_err(|e| format!("cannot encode VTU: {e}"))?;
     Ok(out)
 }
 

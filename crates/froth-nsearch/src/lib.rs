@@ -51,6 +51,22 @@ pub fn morton3(ix: u32, iy: u32, iz: u32) -> u64 {
     spread_bits(ix as u64) | (spread_bits(iy as u64) << 1) | (spread_bits(iz as u64) << 2)
 }
 
+/// Cells per axis of a grid of `cell_size` over [lo, hi] (the same count `Grid::new` makes),
+/// and whether a grid may have that many: at most `MAX_CELLS` in all and 2^21 per axis (the
+/// Morton code's reach). Callers check a scene with it before making anything.
+pub fn grid_dims(lo: DVec3, hi: DVec3, cell_size: f64) -> ([usize; 3], bool) {
+    let ext = hi - lo;
+    // `as` saturates, so an absurd box gives usize::MAX, never a wrapped count.
+    let dims = ext
+        .to_array()
+        .map(|e| ((e / cell_size).floor() as usize).saturating_add(1).max(1));
+    let n = dims[0]
+        .checked_mul(dims[1])
+        .and_then(|v| v.checked_mul(dims[2]));
+    let fits = matches!(n, Some(n) if n <= MAX_CELLS) && dims.iter().all(|&d| d <= 1 << 21);
+    (dims, fits)
+}
+
 /// A uniform grid over a box, cells ranked in Z-order.
 #[derive(Clone, Debug)]
 pub struct Grid {
@@ -82,16 +98,12 @@ impl Grid {
                 "grid box is empty or not finite: {lo} .. {hi}"
             )));
         }
-        let dims = [
-            ((ext.x / cell_size).floor() as usize + 1).max(1),
-            ((ext.y / cell_size).floor() as usize + 1).max(1),
-            ((ext.z / cell_size).floor() as usize + 1).max(1),
-        ];
+        let (dims, fits) = grid_dims(lo, hi, cell_size);
         let n_cells = dims[0]
             .checked_mul(dims[1])
             .and_then(|v| v.checked_mul(dims[2]))
             .unwrap_or(usize::MAX);
-        if n_cells > MAX_CELLS || dims.iter().any(|&d| d > (1 << 21)) {
+        if !fits {
             return Err(GridError(format!(
                 "the domain {} x {} x {} m needs {} x {} x {} = {} grid cells of {} m, \
                  more than the {} allowed: make the domain smaller or the particles larger",

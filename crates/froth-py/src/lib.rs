@@ -34,9 +34,9 @@ create_exception!(
 /// SimulationError.
 fn py_err(e: FrothError) -> PyErr {
     match e {
-        FrothError::InvalidParameter { .. } | FrothError::TooLarge { .. } | FrothError::Geometry { .. } => {
-            SceneError::new_err(e.to_string())
-        }
+        FrothError::InvalidParameter { .. }
+        | FrothError::TooLarge { .. }
+        | FrothError::Geometry { .. } => SceneError::new_err(e.to_string()),
         FrothError::InvalidArgument { .. } => PyValueError::new_err(e.to_string()),
         FrothError::State(_) => CheckpointError::new_err(e.to_string()),
         _ => SimulationError::new_err(e.to_string()),
@@ -58,8 +58,13 @@ fn machine_memory() -> u64 {
 }
 
 /// The engine parameters of a checked scene, with this machine's memory as the limit.
-fn world_params(scene: &froth_scene::LoadedScene, threads: usize, seed: Option<u64>) -> PyResult<froth_core::params::WorldParams> {
-    let mut params = froth_scene::build(scene, threads, seed).map_err(|e| SceneError::new_err(e.to_string()))?;
+fn world_params(
+    scene: &froth_scene::LoadedScene,
+    threads: usize,
+    seed: Option<u64>,
+) -> PyResult<froth_core::params::WorldParams> {
+    let mut params =
+        froth_scene::build(scene, threads, seed).map_err(|e| SceneError::new_err(e.to_string()))?;
     params.memory_limit = machine_memory();
     Ok(params)
 }
@@ -162,7 +167,11 @@ impl Scene {
         let params = froth_scene::build(&self.inner, 1, None)
             .map_err(|e| SceneError::new_err(e.to_string()))?;
         let lp = &params.liquid;
-        let res = froth_core::resolution::Resolution::new(lp.kernel, lp.particle_radius, lp.support_factor);
+        let res = froth_core::resolution::Resolution::new(
+            lp.kernel,
+            lp.particle_radius,
+            lp.support_factor,
+        );
         froth_core::solids::Solids::new(&params.solids, &res, 0.0)
             .map(|inner| SolidSet { inner })
             .map_err(py_err)
@@ -332,11 +341,13 @@ impl World {
         let (header, state) = checkpoint::read(&file).map_err(checkpoint_err)?;
         let loaded = match scene {
             Some(s) => s.inner.clone(),
-            None => froth_scene::load_str(&header.scene, &file, &[], false)
-                .map_err(|e| CheckpointError::new_err(format!("{path}: the scene it holds: {e}")))?,
+            None => froth_scene::load_str(&header.scene, &file, &[], false).map_err(|e| {
+                CheckpointError::new_err(format!("{path}: the scene it holds: {e}"))
+            })?,
         };
         let text = loaded.to_toml();
-        checkpoint::compatible(&header, &text).map_err(|m| CheckpointError::new_err(format!("{path}: {m}")))?;
+        checkpoint::compatible(&header, &text)
+            .map_err(|m| CheckpointError::new_err(format!("{path}: {m}")))?;
         let params = world_params(&loaded, threads, None)?;
         let inner = py
             .detach(|| CoreWorld::restore(params, state))
@@ -356,7 +367,13 @@ impl World {
     /// Writes a checkpoint of this world after frame `frame` into the run directory
     /// `run_dir` (`checkpoints/frame_NNNNN.ckpt`), with the times of frames 0..=frame; reads
     /// it back, then keeps the newest two. Returns its path.
-    fn save_checkpoint(&self, py: Python<'_>, run_dir: &str, frame: u64, frame_times: Vec<f64>) -> PyResult<String> {
+    fn save_checkpoint(
+        &self,
+        py: Python<'_>,
+        run_dir: &str,
+        frame: u64,
+        frame_times: Vec<f64>,
+    ) -> PyResult<String> {
         let state = self.inner.state();
         let header = checkpoint::header(&state, &self.scene, frame, frame_times);
         py.detach(|| checkpoint::save(&PathBuf::from(run_dir), &header, &state))
@@ -443,7 +460,10 @@ impl World {
     /// The column table of store `store` ("liquid", "bubbles" or "sites"): per column its
     /// name, kind, unit, whether it is stored or derived, its name in frame files (None: not
     /// exported) and its documentation.
-    fn columns(&self, store: &str) -> PyResult<Vec<std::collections::BTreeMap<&'static str, Option<String>>>> {
+    fn columns(
+        &self,
+        store: &str,
+    ) -> PyResult<Vec<std::collections::BTreeMap<&'static str, Option<String>>>> {
         let table = froth_core::output::table(store).ok_or_else(|| {
             PyValueError::new_err(format!(
                 "store = {store}: one of {}",
@@ -469,7 +489,12 @@ impl World {
 
     /// Column `name` of store `store` as a numpy array (SI units: `columns(store)` gives
     /// them): (n, 3) float64 for vectors, float64, uint64 or bool otherwise.
-    fn column<'py>(&mut self, py: Python<'py>, store: &str, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    fn column<'py>(
+        &mut self,
+        py: Python<'py>,
+        store: &str,
+        name: &str,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let v = self.inner.column(store, name).map_err(py_err)?;
         Ok(column_array(py, v))
     }
@@ -552,7 +577,13 @@ impl World {
     /// Adds a bubble of radius `radius` [m] at `position` [m] inside the domain (for tests and
     /// scripted scenes); returns its id.
     #[pyo3(signature = (position, radius, velocity = [0.0, 0.0, 0.0], dry = false))]
-    fn add_bubble(&mut self, position: [f64; 3], radius: f64, velocity: [f64; 3], dry: bool) -> PyResult<u64> {
+    fn add_bubble(
+        &mut self,
+        position: [f64; 3],
+        radius: f64,
+        velocity: [f64; 3],
+        dry: bool,
+    ) -> PyResult<u64> {
         self.inner
             .add_bubble(
                 glam::DVec3::from_array(position),
@@ -615,12 +646,22 @@ impl World {
         use froth_core::counters::Stage;
         let c = self.inner.counters();
         let t = &c.timings;
-        let mut out: Vec<(String, f64)> = ["liquid", "gas_transfer", "bubble_pairs", "bubble_motion", "bubble_events"]
-            .iter()
-            .map(|g| (g.to_string(), t.group(g)))
-            .collect();
+        let mut out: Vec<(String, f64)> = [
+            "liquid",
+            "gas_transfer",
+            "bubble_pairs",
+            "bubble_motion",
+            "bubble_events",
+        ]
+        .iter()
+        .map(|g| (g.to_string(), t.group(g)))
+        .collect();
         out.push(("bubble_grid_builds".into(), c.bubble_grid_builds as f64));
-        out.extend(Stage::ALL.iter().map(|s| (format!("stage.{}", s.name()), t.of(*s))));
+        out.extend(
+            Stage::ALL
+                .iter()
+                .map(|s| (format!("stage.{}", s.name()), t.of(*s))),
+        );
         let d = pyo3::types::PyDict::new(py);
         for (k, v) in out {
             d.set_item(k, v)?;
@@ -652,7 +693,13 @@ impl World {
 
     /// Writes frame `index` into `directory` in the given formats ("ply", "vtk"), each file
     /// atomically; returns the paths written.
-    fn write_frame(&mut self, py: Python<'_>, directory: &str, index: usize, formats: Vec<String>) -> PyResult<Vec<String>> {
+    fn write_frame(
+        &mut self,
+        py: Python<'_>,
+        directory: &str,
+        index: usize,
+        formats: Vec<String>,
+    ) -> PyResult<Vec<String>> {
         let fmts = formats
             .iter()
             .map(|f| {
@@ -721,8 +768,7 @@ fn engine_id() -> String {
 /// Writes a ParaView .pvd collection of (time, file) entries atomically.
 #[pyfunction]
 fn write_pvd(path: &str, entries: Vec<(f64, String)>) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries))
-        .map_err(os_err)
+    froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries)).map_err(os_err)
 }
 
 /// Writes bytes to a file atomically (temporary file, then rename).

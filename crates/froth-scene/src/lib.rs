@@ -316,14 +316,7 @@ fn resolve(
 /// search's limit (else the engine refuses to start).
 fn grid_cells(w: &WorldParams) -> Option<Problem> {
     let support = w.liquid.support();
-    let ext = w.domain_max - w.domain_min;
-    // As the neighbour search counts them; `as` saturates, and the product is checked.
-    let dims = ext.to_array().map(|e| (e / support).floor() as usize + 1);
-    let n = dims[0]
-        .checked_mul(dims[1])
-        .and_then(|v| v.checked_mul(dims[2]));
-    let fits =
-        matches!(n, Some(n) if n <= froth_nsearch::MAX_CELLS) && dims.iter().all(|&d| d <= 1 << 21);
+    let (dims, fits) = froth_nsearch::grid_dims(w.domain_min, w.domain_max, support);
     (!fits).then(|| Problem {
         field: "domain".into(),
         message: format!(

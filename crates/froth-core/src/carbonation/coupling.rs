@@ -10,7 +10,14 @@ use glam::DVec3;
 
 /// Gives the reaction of every bubble's `impulse` to the liquid velocities `v`. `samples` are
 /// the bubbles' samples; bubble i is consumer `first + i` of `lq`; `m_p` a particle's mass.
-pub fn give_back(lq: &transfer::Liquid, v: &mut [DVec3], impulse: &[DVec3], samples: &[Sample], first: usize, m_p: f64) {
+pub fn give_back(
+    lq: &transfer::Liquid,
+    v: &mut [DVec3],
+    impulse: &[DVec3],
+    samples: &[Sample],
+    first: usize,
+    m_p: f64,
+) {
     for (i, (&j, s)) in impulse.iter().zip(samples).enumerate() {
         let wsum = s.shepard;
         if j == DVec3::ZERO || wsum <= 0.0 {

@@ -28,7 +28,11 @@ impl GridBox {
 
 /// Whether the grid `current` (with `cells` cells) must be made anew for bubbles spanning
 /// [b_lo, b_hi] (`None`: no bubbles) that need cells of `need`.
-pub fn must_rebuild(current: Option<(&GridBox, usize)>, bounds: Option<(DVec3, DVec3)>, need: f64) -> bool {
+pub fn must_rebuild(
+    current: Option<(&GridBox, usize)>,
+    bounds: Option<(DVec3, DVec3)>,
+    need: f64,
+) -> bool {
     match (current, bounds) {
         (None, _) => true,
         (Some(_), None) => false,

@@ -11,7 +11,14 @@ use rayon::prelude::*;
 /// The drag factor of every bubble at `x` with gas volumes `gas`, for exponent `n`, searching
 /// a grid over the domain [lo, hi] with cells of the kernel support. `None`: no grid could be
 /// made (then the drag is not hindered).
-pub fn drag_factors(x: &[DVec3], gas: &[f64], kernel: &Kernel, n: f64, lo: DVec3, hi: DVec3) -> Option<Vec<f64>> {
+pub fn drag_factors(
+    x: &[DVec3],
+    gas: &[f64],
+    kernel: &Kernel,
+    n: f64,
+    lo: DVec3,
+    hi: DVec3,
+) -> Option<Vec<f64>> {
     let h = kernel.support();
     let mut g = Grid::new(lo, hi, h).ok()?;
     g.build(x);
@@ -20,7 +27,9 @@ pub fn drag_factors(x: &[DVec3], gas: &[f64], kernel: &Kernel, n: f64, lo: DVec3
             .into_par_iter()
             .map(|i| {
                 let mut alpha = 0.0;
-                g.for_each_neighbor(x[i], x, h, None, |j, d| alpha += gas[j] * kernel.w(d.length()));
+                g.for_each_neighbor(x[i], x, h, None, |j, d| {
+                    alpha += gas[j] * kernel.w(d.length())
+                });
                 (1.0 - alpha.min(0.9)).powf(1.0 - n)
             })
             .collect(),

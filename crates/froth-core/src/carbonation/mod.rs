@@ -110,18 +110,22 @@ pub struct Env<'a> {
 
 impl Env<'_> {
     fn model(&self) -> Model<'_> {
-        Model::new(self.bubbles, self.params.gravity, self.params.liquid.rest_density)
+        Model::new(
+            self.bubbles,
+            self.params.gravity,
+            self.params.liquid.rest_density,
+        )
     }
     fn domain(&self) -> (DVec3, DVec3) {
         (self.params.domain_min, self.params.domain_max)
     }
 }
 
-/// The liquid as the gas consumers see it.
-fn consumers<'a>(w: &'a Work, liquid: &'a Liquid, env: &'a Env) -> transfer::Liquid<'a> {
+/// The liquid (particle positions `x`) as the gas consumers see it.
+fn consumers<'a>(w: &'a Work, x: &'a [DVec3], env: &'a Env) -> transfer::Liquid<'a> {
     transfer::Liquid {
         kernel: &env.res.kernel,
-        x: &liquid.state.particles.x,
+        x,
         volume: env.res.volume,
         saturation: env.params.liquid.gas_saturation,
         nb: &w.consumer_nb,
@@ -239,7 +243,13 @@ impl Carbonation {
         w.n_sites = if d_gas > 0.0 { st.sites.len() } else { 0 };
         let sites = &st.sites;
         let site_world: Vec<(DVec3, DVec3)> = (0..w.n_sites)
-            .map(|k| solids.to_world(sites.body[k] as usize, sites.local_x[k], sites.local_normal[k]))
+            .map(|k| {
+                solids.to_world(
+                    sites.body[k] as usize,
+                    sites.local_x[k],
+                    sites.local_normal[k],
+                )
+            })
             .collect();
         w.at = site_world
             .iter()
@@ -252,8 +262,14 @@ impl Carbonation {
             .chain(std::iter::repeat_n(DVec3::ZERO, n))
             .collect();
         let lp = &liquid.state.particles;
-        transfer::neighbours(&mut w.consumer_nb, &liquid.topology.grid, &lp.x, &w.at, env.res.support());
-        w.samples = transfer::sample(&consumers(w, liquid, env), &lp.gas, &lp.v);
+        transfer::neighbours(
+            &mut w.consumer_nb,
+            &liquid.topology.grid,
+            &lp.x,
+            &w.at,
+            env.res.support(),
+        );
+        w.samples = transfer::sample(&consumers(w, &lp.x, env), &lp.gas, &lp.v);
         let samples = &w.samples[w.n_sites..];
         // Liquid fraction of the part of the kernel not inside a solid (psi: the solids'
         // share), so a bubble at the glass is judged by the liquid beside it, not by the glass.
@@ -323,22 +339,8 @@ impl Carbonation {
                 0.0
             });
         }
-        let (lq, gas) = {
-            let p = &mut liquid.state.particles;
-            (
-                transfer::Liquid {
-                    kernel: &env.res.kernel,
-                    x: &p.x,
-                    volume: env.res.volume,
-                    saturation: env.params.liquid.gas_saturation,
-                    nb: &w.consumer_nb,
-                    at: &w.at,
-                    side: &w.side,
-                },
-                &mut p.gas,
-            )
-        };
-        let got = transfer::take(&lq, gas, &want);
+        let p = &mut liquid.state.particles;
+        let got = transfer::take(&consumers(w, &p.x, env), &mut p.gas, &want);
         for k in 0..w.n_sites {
             st.sites.collected[k] += got[k];
         }
@@ -455,16 +457,14 @@ impl Carbonation {
         let w = &self.work;
         let m_p = env.res.volume * env.params.liquid.rest_density;
         let p = &mut liquid.state.particles;
-        let lq = transfer::Liquid {
-            kernel: &env.res.kernel,
-            x: &p.x,
-            volume: env.res.volume,
-            saturation: env.params.liquid.gas_saturation,
-            nb: &w.consumer_nb,
-            at: &w.at,
-            side: &w.side,
-        };
-        coupling::give_back(&lq, &mut p.v, &w.impulse, &w.samples[w.n_sites..], w.n_sites, m_p);
+        coupling::give_back(
+            &consumers(w, &p.x, env),
+            &mut p.v,
+            &w.impulse,
+            &w.samples[w.n_sites..],
+            w.n_sites,
+            m_p,
+        );
     }
 
     /// The bonds that held; this step's coalescence, splitting and bursting.

@@ -232,7 +232,14 @@ impl Liquid {
 
     /// Stage 6: non-pressure accelerations (gravity, viscosity, wall friction, surface
     /// tension) and the predicted velocities v* = v + dt a.
-    pub fn predict(&mut self, lp: &LiquidParams, gravity: DVec3, res: &Resolution, solids: &Solids, dt: f64) {
+    pub fn predict(
+        &mut self,
+        lp: &LiquidParams,
+        gravity: DVec3,
+        res: &Resolution,
+        solids: &Solids,
+        dt: f64,
+    ) {
         let p = &self.state.particles;
         let ctx = self.topology.ctx(&p.x, solids, res);
         forces::non_pressure(
@@ -290,9 +297,11 @@ impl Liquid {
         p.x.par_iter_mut()
             .zip(p.v.par_iter())
             .for_each(|(xi, &vi)| *xi += dt * vi);
-        p.x.par_iter_mut().zip(p.v.par_iter_mut()).for_each(|(xi, vi)| {
-            solids.push_out(xi, vi);
-        });
+        p.x.par_iter_mut()
+            .zip(p.v.par_iter_mut())
+            .for_each(|(xi, vi)| {
+                solids.push_out(xi, vi);
+            });
         self.fresh = false;
     }
 

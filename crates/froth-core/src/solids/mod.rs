@@ -101,10 +101,7 @@ impl Shape {
         match self {
             Shape::Box { min, max } => box_area(*max - *min),
             Shape::Container {
-                min,
-                max,
-                open_top,
-                ..
+                min, max, open_top, ..
             } => {
                 let (lo, hi) = self.local_bounds();
                 let inner = *max - *min;
@@ -618,14 +615,21 @@ impl Solids {
         Ok(())
     }
 
-    /// Largest speed of any solid's surface over the current step (for the CFL condition).
-    pub fn max_speed(&self) -> f64 {
+    /// Largest speed of any solid's surface over [t, t + h] (for the CFL condition, before the
+    /// step's length is known): the rigid motion's displacement of the body's bounding-box
+    /// corners over each half of the interval, over that half's length.
+    pub fn speed_over(&self, t: f64, h: f64) -> f64 {
         let mut v: f64 = 0.0;
+        if !(h > 0.0 && h.is_finite()) {
+            return v;
+        }
         for b in &self.bodies {
-            if b.next.is_some() {
-                // Rigid motion: the speed over the body's bounding box is largest at a corner.
+            let Some(m) = &b.motion else { continue };
+            let poses = [m.pose(t), m.pose(t + 0.5 * h), m.pose(t + h)];
+            for w in poses.windows(2) {
+                let ((p0, q0), (p1, q1)) = (w[0], w[1]);
                 for corner in box_corners(b.lo, b.hi) {
-                    v = v.max(b.velocity_at(b.pose.0 + b.pose.1 * corner).length());
+                    v = v.max(((p1 + q1 * corner) - (p0 + q0 * corner)).length() / (0.5 * h));
                 }
             }
         }
