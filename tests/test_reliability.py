@@ -11,6 +11,21 @@ import froth
 from conftest import froth_cmd, run_to
 
 
+# A 1 m tank half full of water at the given particle radius.
+METRE_TANK = """
+version = 1
+[liquid]
+particle_radius = "{radius}"
+[[fluid]]
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 0.5]
+[[solid]]
+shape = "container"
+min = [0.0, 0.0, 0.0]
+max = [1.0, 1.0, 1.0]
+"""
+
+
 def test_a_collapsing_wcsph_run_is_reported_not_done(tmp_path):
     """Regression: `speed_of_sound = 0.01` reached a 205 % density error, exit 0, "done"."""
     out = tmp_path / "run"
@@ -30,20 +45,7 @@ def test_a_collapsing_wcsph_run_is_reported_not_done(tmp_path):
     ("1 mm", ["liquid.particle_radius = 0.001 m", "liquid particles", "this machine has"]),
 ])
 def test_particle_radius_10_um_in_a_1_m_tank_is_refused_before_allocating(write_scene, tmp_path, radius, says):
-    scene = write_scene(
-        f"""
-version = 1
-[liquid]
-particle_radius = "{radius}"
-[[fluid]]
-min = [0.0, 0.0, 0.0]
-max = [1.0, 1.0, 0.5]
-[[solid]]
-shape = "container"
-min = [0.0, 0.0, 0.0]
-max = [1.0, 1.0, 1.0]
-"""
-    )
+    scene = write_scene(METRE_TANK.format(radius=radius))
     t = time.perf_counter()
     rc, _, err = froth_cmd("run", scene, "--out", tmp_path / "run", "--quiet")
     assert time.perf_counter() - t < 30
@@ -115,3 +117,15 @@ def test_columns_come_from_the_store_tables():
         w.column("bubbles", "colour")
     with pytest.raises(ValueError, match="one of liquid, bubbles, sites"):
         w.columns("foam")
+
+
+def test_check_refuses_what_run_would_refuse_for_its_size(write_scene):
+    """Regression: `particle_radius = "1 mm"` in a 1 m box passed `froth check`, then `run`
+    allocated for 76 s and aborted. `check` gives the size estimate `run` refuses with."""
+    big = write_scene(METRE_TANK.format(radius="1 mm"), "big.toml")
+    rc, out, err = froth_cmd("check", big)
+    assert rc == 2 and "liquid.particle_radius = 0.001 m" in err and "this machine has" in err, (out, err)
+    rc, out, err = froth_cmd("check", "dambreak", "--preview")
+    assert rc == 0 and "ok" in out and "at most about" in out and "particles" in out, (out, err)
+    rc, out, err = froth_cmd("check", "ale", "--set", "bubbles.nucleation.site_density=1e9")
+    assert rc == 2 and "bubbles.nucleation.site_density" in err, (out, err)

@@ -244,7 +244,16 @@ def main(argv: list[str] | None = None) -> int:
 
             path = scene_path(args.scene)
             sc = _froth.load_scene(str(path), args.sets, args.preview)
-            print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s)")
+            # The size estimate `froth run` refuses with, before anything is allocated.
+            size = sc.estimate()
+            if size["refused"]:
+                print(f"froth: {path}: {size['refused']}", file=sys.stderr)
+                return EXIT_SCENE
+            counts = {what: n for what, n, _, _ in size["parts"]}
+            liquid = counts.get("liquid particles", 0)
+            bubbles = sum(n for what, n in counts.items() if "bubbles" in what)
+            print(f"{path}: ok ({sc.name or path.stem}: {sc.end_time:g} s at {sc.fps:g} frames/s; at most about "
+                  f"{liquid:.3g} particles, {bubbles:.3g} bubbles, {size['bytes'] / 1e9:.3g} GB)")
             return 0
         if args.command == "verify":
             from froth.verify import verify

@@ -77,6 +77,7 @@ pub fn first_bad(
     v: &[DVec3],
     extra: Option<&[f64]>,
     limit: f64,
+    scale: &str,
 ) -> Option<(usize, String)> {
     let i = (0..x.len())
         .into_par_iter()
@@ -93,7 +94,7 @@ pub fn first_bad(
         "its velocity is not finite".to_string()
     } else if v[i].length() > limit {
         format!(
-            "it moves at {:.4e} m/s, above the limit of {:.4e} m/s ({SPEED_FACTOR} times the scene's speed scale)",
+            "it moves at {:.4e} m/s, above the limit of {:.4e} m/s ({SPEED_FACTOR} times the scene's speed scale, {scale})",
             v[i].length(),
             limit
         )
@@ -202,13 +203,13 @@ mod tests {
         let mut v = vec![DVec3::ZERO; 5];
         v[3] = DVec3::splat(f64::NAN);
         v[4] = DVec3::new(1e9, 0.0, 0.0);
-        let (i, why) = first_bad(&x, &v, None, 10.0).unwrap();
+        let (i, why) = first_bad(&x, &v, None, 10.0, "test").unwrap();
         assert_eq!(i, 3);
         assert!(why.contains("velocity is not finite"), "{why}");
         v[3] = DVec3::ZERO;
-        let (i, why) = first_bad(&x, &v, None, 10.0).unwrap();
+        let (i, why) = first_bad(&x, &v, None, 10.0, "test").unwrap();
         assert_eq!(i, 4);
         assert!(why.contains("above the limit"), "{why}");
-        assert!(first_bad(&x, &vec![DVec3::ZERO; 5], None, 10.0).is_none());
+        assert!(first_bad(&x, &vec![DVec3::ZERO; 5], None, 10.0, "test").is_none());
     }
 }

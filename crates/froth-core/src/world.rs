@@ -37,7 +37,7 @@ use crate::counters::{Counters, Stage};
 use crate::emitters::{self, EmitterState, Emitters};
 use crate::guard::{self, Divergence, Kind};
 use crate::liquid::pressure::Phase;
-use crate::liquid::{Liquid, LiquidParticle, LiquidParticles, LiquidState};
+use crate::liquid::{Liquid, LiquidParticles, LiquidState};
 use crate::nucleation::Sites;
 use crate::params::{PressureSolver, WorldParams};
 use crate::reduce;
@@ -86,7 +86,8 @@ pub struct World {
     carbonation: Carbonation,
     time: f64,
     counters: Counters,
-    /// Largest speed the guard lets a particle reach [m/s], and what sets the scale.
+    /// Largest speed the guard lets a particle reach [m/s], and what sets the scale (for its
+    /// messages).
     speed_limit: f64,
     speed_scale: String,
     /// Set when a step failed: the state is then that of a half-done step.
@@ -135,7 +136,7 @@ impl World {
     pub fn restore(params: WorldParams, state: State<'_>) -> Result<World, FrothError> {
         let mut w = World::build(params)?;
         let liquid = state.liquid.into_owned();
-        let n = liquid
+        liquid
             .particles
             .consistent_len()
             .map_err(|e| FrothError::State(format!("the liquid's {e}")))?;
@@ -184,7 +185,6 @@ impl World {
         w.carbonation.restore(carb);
         w.counters = state.counters.into_owned();
         w.time = state.time;
-        debug_assert_eq!(w.liquid.particles().len(), n);
         let pool = std::sync::Arc::clone(&w.pool);
         pool.install(|| w.check_initial())?;
         Ok(w)
@@ -282,11 +282,6 @@ impl World {
     pub fn solids(&self) -> &Solids {
         &self.solids
     }
-    /// The speed limit of the guard [m/s] and what sets the scene's speed scale.
-    pub fn speed_limit(&self) -> (f64, &str) {
-        (self.speed_limit, &self.speed_scale)
-    }
-
     pub fn n_liquid(&self) -> usize {
         self.liquid().len()
     }
@@ -574,7 +569,7 @@ impl World {
     /// below the limit.
     fn guard_liquid(&self, stage: Stage, dt: f64) -> Result<(), FrothError> {
         let p = self.liquid();
-        match guard::first_bad(&p.x, &p.v, Some(&p.gas), self.speed_limit) {
+        match guard::first_bad(&p.x, &p.v, Some(&p.gas), self.speed_limit, &self.speed_scale) {
             None => Ok(()),
             Some((i, problem)) => Err(self.diverged(stage, Some(Kind::Liquid), i, problem, dt)),
         }
@@ -583,7 +578,7 @@ impl World {
     /// The guard on the bubbles after `stage`.
     fn guard_bubbles(&self, stage: Stage, dt: f64) -> Result<(), FrothError> {
         let b = self.bubbles();
-        match guard::first_bad(&b.x, &b.v, Some(&b.gas), self.speed_limit) {
+        match guard::first_bad(&b.x, &b.v, Some(&b.gas), self.speed_limit, &self.speed_scale) {
             None => Ok(()),
             Some((i, problem)) => Err(self.diverged(stage, Some(Kind::Bubble), i, problem, dt)),
         }
@@ -792,17 +787,6 @@ impl World {
             } else {
                 f64::NAN
             },
-        }
-    }
-}
-
-impl LiquidParticle {
-    /// A particle at `x` moving at `v` (tests and scripted set-ups).
-    pub fn at(x: DVec3, v: DVec3) -> Self {
-        LiquidParticle {
-            x,
-            v,
-            ..Default::default()
         }
     }
 }

@@ -333,3 +333,14 @@ fn the_time_step_obeys_the_speed_of_moving_bodies() {
         "a step of {dt} s with a 20 m/s body; the CFL allows {allowed} s"
     );
 }
+
+/// A particle flung far beyond the scene's speed scale (here 1e5 m/s against a fall of a few
+/// m/s) stops the run in the stage that produced it, naming the limit and what sets it.
+#[test]
+fn a_particle_faster_than_the_scene_allows_stops_the_run() {
+    let mut w = World::new(common::column(0.01, DVec3::splat(0.1), common::dfsph(), 1)).unwrap();
+    w.liquid_mut().v[3] = DVec3::new(0.0, 1e5, 0.0);
+    let e = w.step(0.01).unwrap_err();
+    let text = e.to_string();
+    assert!(text.contains("above the limit of") && text.contains("sqrt(2 |g| H)"), "{text}");
+}

@@ -147,19 +147,24 @@ impl Scene {
             .map(|c| (c.name.clone(), c.position, c.target, c.up, c.fov))
             .collect()
     }
-    /// What a run of the scene will hold and need, estimated before anything is allocated:
-    /// per part (liquid particles, grid cells, sites, bubbles) its count, bytes and the
-    /// parameter that sets it; and the memory this machine lets a run use [bytes].
-    fn estimate(&self) -> PyResult<(Vec<(String, f64, f64, String)>, u64)> {
+    /// What a run of the scene will hold and need, estimated before anything is allocated: a
+    /// dict of `parts` (per part: what, count, bytes, the parameter that sets it), the total
+    /// `bytes`, the `limit` this machine gives a run [bytes] and, when the run would not fit,
+    /// `refused`: the message `froth run` would stop with.
+    fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
         let params = world_params(&self.inner, 1, None)?;
         let e = froth_core::estimate::Estimate::of(&params);
-        Ok((
-            e.parts
-                .iter()
-                .map(|p| (p.what.to_string(), p.count, p.bytes, p.parameter.clone()))
-                .collect(),
-            params.memory_limit,
-        ))
+        let d = pyo3::types::PyDict::new(py);
+        let parts: Vec<(String, f64, f64, String)> = e
+            .parts
+            .iter()
+            .map(|p| (p.what.to_string(), p.count, p.bytes, p.parameter.clone()))
+            .collect();
+        d.set_item("parts", parts)?;
+        d.set_item("bytes", e.bytes())?;
+        d.set_item("limit", params.memory_limit)?;
+        d.set_item("refused", e.check(params.memory_limit).err().map(|e| e.to_string()))?;
+        Ok(d)
     }
     /// The scene's solids as the liquid sees them (distance fields), for moving points out of
     /// them; built once, posed per call.
@@ -726,16 +731,8 @@ fn latest_checkpoint(py: Python<'_>, run_dir: &str) -> PyResult<(Option<Py<PyAny
     let Some((path, h, _)) = found else {
         return Ok((None, damaged));
     };
-    let d = pyo3::types::PyDict::new(py);
+    let d = header_dict(py, h)?;
     d.set_item("path", path.display().to_string())?;
-    d.set_item("frame", h.frame)?;
-    d.set_item("frame_times", h.frame_times)?;
-    d.set_item("time", h.time)?;
-    d.set_item("steps", h.steps)?;
-    d.set_item("n_liquid", h.n_liquid)?;
-    d.set_item("n_bubbles", h.n_bubbles)?;
-    d.set_item("engine", h.engine)?;
-    d.set_item("scene", h.scene)?;
     Ok((Some(d.into_any().unbind()), damaged))
 }
 
@@ -747,6 +744,11 @@ fn checkpoint_header(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
     let (h, _) = py
         .detach(|| checkpoint::read(&PathBuf::from(path)))
         .map_err(checkpoint_err)?;
+    Ok(header_dict(py, h)?.into_any().unbind())
+}
+
+/// A checkpoint's header as a dict.
+fn header_dict(py: Python<'_>, h: checkpoint::Header) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
     let d = pyo3::types::PyDict::new(py);
     d.set_item("frame", h.frame)?;
     d.set_item("frame_times", h.frame_times)?;
@@ -756,7 +758,7 @@ fn checkpoint_header(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
     d.set_item("n_bubbles", h.n_bubbles)?;
     d.set_item("engine", h.engine)?;
     d.set_item("scene", h.scene)?;
-    Ok(d.into_any().unbind())
+    Ok(d)
 }
 
 /// The engine's identity as checkpoints record it.

@@ -64,36 +64,43 @@ pub fn solve(
         (
             PressureSolver::Dfsph {
                 divergence_solve,
+                max_density_error,
                 max_divergence_error,
                 min_iterations,
                 max_iterations,
                 warm_start,
-                ..
             },
-            Phase::Divergence,
+            phase,
         ) => {
-            if !divergence_solve {
-                return None;
-            }
+            let (tolerance, field, mode) = match phase {
+                Phase::Divergence => {
+                    if !divergence_solve {
+                        return None;
+                    }
+                    scratch.v_star.copy_from_slice(v);
+                    let mode = Mode::Divergence {
+                        n_neighbors: &scratch.n_neighbors,
+                        min_neighbors: DIVERGENCE_MIN_NEIGHBORS,
+                    };
+                    (*max_divergence_error, p.divergence, mode)
+                }
+                Phase::Density => (*max_density_error, p.density, Mode::Density(&scratch.density)),
+            };
             if !warm_start {
-                p.divergence.iter_mut().for_each(|p| *p = 0.0);
+                field.iter_mut().for_each(|p| *p = 0.0);
             }
-            scratch.v_star.copy_from_slice(v);
             let settings = SolveSettings {
-                tolerance: *max_divergence_error,
+                tolerance,
                 min_iterations: *min_iterations,
                 max_iterations: *max_iterations,
             };
             let rep = dfsph::solve(
                 ctx,
-                Mode::Divergence {
-                    n_neighbors: &scratch.n_neighbors,
-                    min_neighbors: DIVERGENCE_MIN_NEIGHBORS,
-                },
+                mode,
                 &scratch.alpha,
                 &scratch.v_star,
                 v,
-                p.divergence,
+                field,
                 &mut scratch.residual,
                 work,
                 dt,
@@ -102,43 +109,7 @@ pub fn solve(
             Some(Report {
                 iterations: rep.iterations,
                 error: rep.error,
-                over_tolerance: rep.error > *max_divergence_error,
-            })
-        }
-        (
-            PressureSolver::Dfsph {
-                max_density_error,
-                min_iterations,
-                max_iterations,
-                warm_start,
-                ..
-            },
-            Phase::Density,
-        ) => {
-            if !warm_start {
-                p.density.iter_mut().for_each(|p| *p = 0.0);
-            }
-            let settings = SolveSettings {
-                tolerance: *max_density_error,
-                min_iterations: *min_iterations,
-                max_iterations: *max_iterations,
-            };
-            let rep = dfsph::solve(
-                ctx,
-                Mode::Density(&scratch.density),
-                &scratch.alpha,
-                &scratch.v_star,
-                v,
-                p.density,
-                &mut scratch.residual,
-                work,
-                dt,
-                &settings,
-            );
-            Some(Report {
-                iterations: rep.iterations,
-                error: rep.error,
-                over_tolerance: rep.error > *max_density_error,
+                over_tolerance: rep.error > tolerance,
             })
         }
         (PressureSolver::Wcsph { .. }, Phase::Divergence) => None,
