@@ -5,8 +5,9 @@
 
 1. An uninterrupted reference run of the scene (`froth run SCENE --preview`).
 2. The same run, killed with SIGKILL (or stopped with SIGINT, `--signal int`) at `--kills`
-   random moments: each time after the run has written its first checkpoint, at a random
-   time within the wall time the rest of the run is expected to take; after each kill
+   random moments spread over it: the moments are drawn uniformly over the run's frames
+   (a frame number and a fraction of a frame's wall time past it), sorted; each time the run
+   is killed once it has written that frame and slept that fraction, and
    `froth run --resume` continues it. The last resume runs to the end.
 3. Every frame file (PLY, VTU, PVD) must be byte-identical to the reference, with the same
    set of files, stats.csv rows identical apart from `wall_s`, and no partial file left.
@@ -81,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--signal", choices=["kill", "int"], default="kill")
     p.add_argument("--seed", type=int, default=None, help="seed of the kill moments (default: random)")
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--resume-threads", type=int, help="threads of the resumed runs (default: --threads): the frames must not depend on it")
     p.add_argument("--checkpoint-every", type=int, default=5, help="frames between checkpoints")
     p.add_argument("--out", default="out/kill-resume")
     p.add_argument("--reference", help="an existing uninterrupted run directory of the same command to compare with")
@@ -101,57 +103,56 @@ def main(argv: list[str] | None = None) -> int:
     print(f"reference: {ref} ({ref_wall:.1f} s); kill seed {seed}", flush=True)
     got = out / "killed"
     sig = signal.SIGKILL if a.signal == "kill" else signal.SIGINT
+    planned = max(2, len(list(ref.glob("liquid_*.ply"))))
+    per_frame = ref_wall / planned
+    moments = sorted(rng.uniform(1.0, planned - 1.0) for _ in range(a.kills))
     points = []
     cmd = froth(*run_args(a, got))
-    for k in range(a.kills + 1):
-        last = k == a.kills
-        before = sorted(p.name for p in (got / "checkpoints").glob("*.ckpt")) if got.exists() else []
+    for k, moment in enumerate(moments + [None]):
+        started = time.time()
         proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        if last:
+        if moment is None:
             _, err = proc.communicate()
             if proc.returncode != 0:
                 print(f"the final resume failed ({proc.returncode}): {err}", file=sys.stderr)
                 return 1
             break
-        # Kill only once the run has a new checkpoint to come back to (the first run's
-        # frame-0 one at least), then at a random moment of the rest of the run.
+        frame, fraction = int(moment), moment - int(moment)
         deadline = time.perf_counter() + 10 * ref_wall + 60
         while proc.poll() is None and time.perf_counter() < deadline:
-            now = sorted(p.name for p in (got / "checkpoints").glob("*.ckpt")) if got.exists() else []
-            if now and now != before:
+            f = got / f"liquid_{frame:05d}.ply"
+            # Written by this process (a resume first deletes the frames after its checkpoint).
+            if f.exists() and f.stat().st_mtime >= started - 0.01:
                 break
-            time.sleep(0.02)
-        done = len(list(got.glob("liquid_*.ply")))
-        planned = max(1, len(list(ref.glob("liquid_*.ply"))))
-        left = ref_wall * max(0.05, 1 - done / planned)
-        delay = rng.uniform(0.0, left)
-        time.sleep(delay)
+            time.sleep(0.01)
+        time.sleep(fraction * per_frame)
         if proc.poll() is not None:
             _, err = proc.communicate()
             if proc.returncode != 0:
                 print(f"run {k} ended by itself with {proc.returncode}: {err}", file=sys.stderr)
                 return 1
-            points.append({"kill": k, "delay_s": delay, "ended_first": True})
-            print(f"kill {k + 1}: the run ended before the kill; starting over from its end", flush=True)
+            print(f"kill {k + 1}: the run ended before it", flush=True)
+            points.append({"kill": k, "moment": round(moment, 3), "ended_first": True})
         else:
             proc.send_signal(sig)
             proc.communicate()
             ck = sorted((got / "checkpoints").glob("*.ckpt"))
-            point = {"kill": k, "delay_s": round(delay, 3), "frames_written": len(list(got.glob("liquid_*.ply"))),
+            point = {"kill": k, "moment": round(moment, 3), "frames_written": len(list(got.glob("liquid_*.ply"))),
                      "newest_checkpoint": ck[-1].name if ck else None, "exit": proc.returncode}
             points.append(point)
-            print(f"kill {k + 1}: {a.signal} after {delay:.2f} s, {point['frames_written']} frames written, "
+            print(f"kill {k + 1}: {a.signal} at frame {moment:.2f}, {point['frames_written']} frames written, "
                   f"resuming from {point['newest_checkpoint']}", flush=True)
-        cmd = froth("run", "--resume", str(got), "--quiet", "--threads", str(a.threads))
+        cmd = froth("run", "--resume", str(got), "--quiet", "--threads", str(a.resume_threads or a.threads))
+    killed = sum(1 for p in points if not p.get("ended_first"))
     problems = compare(ref, got)
     n = len(frames(ref))
     if problems:
-        print(f"FAILED after {a.kills} kills:", *problems, sep="\n  ", file=sys.stderr)
+        print(f"FAILED after {killed} kills:", *problems, sep="\n  ", file=sys.stderr)
     else:
-        print(f"ok: {a.kills} kills, {n} frame files byte-identical to the uninterrupted run, stats identical but wall_s")
+        print(f"ok: {killed} kills, {n} frame files byte-identical to the uninterrupted run, stats identical but wall_s")
     if a.json:
-        Path(a.json).write_text(json.dumps({"scene": a.scene, "seed": seed, "kills": points, "files": n,
-                                            "problems": problems}, indent=2))
+        Path(a.json).write_text(json.dumps({"scene": a.scene, "seed": seed, "kills": points, "killed": killed,
+                                            "files": n, "problems": problems}, indent=2))
     return 1 if problems else 0
 
 

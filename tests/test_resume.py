@@ -24,8 +24,10 @@ def kill_resume(*args, timeout=1200):
 
 def test_sigkill_at_three_random_moments_of_the_tank_then_resume_gives_identical_frames(tmp_path):
     """The tank preview has a moving body, bubble sources, coalescence, splitting, bursting and
-    foam: everything a checkpoint must hold."""
-    rc, out, err = kill_resume("--scene", "tank", "--kills", 3, "--seed", 11, "--out", tmp_path, "--json", tmp_path / "k.json")
+    foam: everything a checkpoint must hold. The reference runs on 2 threads, the resumed runs
+    on 1."""
+    rc, out, err = kill_resume("--scene", "tank", "--kills", 3, "--seed", 11, "--out", tmp_path, "--json", tmp_path / "k.json",
+                               "--resume-threads", 1)
     assert rc == 0, out + err
     assert "ok: 3 kills" in out, out
     assert out.count("resuming from frame_") == 3, out
