@@ -92,6 +92,23 @@ def test_run_into_a_full_disk_stops_cleanly_with_whole_frames(tmp_path, scene, f
     assert n < 161, "the run stopped at the limit"
 
 
+def test_a_checkpoint_that_cannot_be_written_stops_the_run_naming_it(tmp_path):
+    """This scene's frame files are at most 3,474 bytes (its VTU) and its first checkpoint 3,699
+    (the state and the resolved scene it carries): a 3,600-byte file limit stops the run at that
+    checkpoint, after frame 0, which stays whole."""
+    p = tmp_path / "s.toml"
+    p.write_text(GROWING_STATS)
+    run = tmp_path / "run"
+    rc, out, err = limited(3600, "run", p, "--out", run, "--quiet")
+    assert rc == 1, (rc, err)
+    first = err.splitlines()[0]
+    assert first.startswith(f"froth: cannot write {run}/checkpoints/frame_00000.ckpt") and "File too large" in first, err
+    assert sorted(x.name for x in run.glob("liquid_*")) == ["liquid_00000.ply", "liquid_00000.vtu"]
+    # Every frame is whole; only the checkpoint is missing, and verify says so.
+    assert verify(run) == [f"{run / 'checkpoints'}: no checkpoint: `froth run --resume` cannot continue this run"]
+    assert not [x for x in run.rglob("*") if ".partial" in x.name]
+
+
 @contextlib.contextmanager
 def small_tmpfs(path, size):
     path.mkdir()
