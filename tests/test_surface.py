@@ -81,3 +81,35 @@ def test_frame_lists_ranges_steps_and_bad_specs():
     for bad in ("x", "1:2:0", "1:2:3:4", "1,,2"):
         with pytest.raises(RunDirError, match="--frames"):
             parse_frames(bad, frames)
+
+
+def test_normals_that_come_out_nan_are_repaired_from_the_faces():
+    """Regression: splashsurf gave three vertices of the ale preview's frame 15 NaN normals, and
+    `froth render` refused the mesh (`froth surface` had written it as it came)."""
+    from froth.surface import repair_normals
+
+    # A tetrahedron, outward triangles; vertex 0's normal NaN, vertex 1's zero.
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    t = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    n = np.array([[np.nan] * 3, [0, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    r = repair_normals(v, t, n)
+    assert np.allclose(np.linalg.norm(r, axis=1), 1.0)
+    # Vertex 0 is the corner at the origin: its faces face -x, -y, -z, equal areas.
+    assert np.allclose(r[0], -np.ones(3) / np.sqrt(3))
+    # Vertex 1: faces -z and -y (area 1/2 each) and the slanted one (area sqrt(3)/2 along
+    # (1, 1, 1)/sqrt(3)): (0, 0, -1/2) + (0, -1/2, 0) + (1/2, 1/2, 1/2) = (1/2, 0, 0).
+    assert np.allclose(r[1], [1.0, 0.0, 0.0])
+    assert np.allclose(r[2:], n[2:])
+
+
+def test_ale_preview_surfaces_to_frame_15_all_read_back(tmp_path):
+    """The frame whose splashsurf normals came out NaN: every surface of the run reads back."""
+    from froth.surface import read_mesh_ply
+
+    run = tmp_path / "ale"
+    rc, _, err = froth_cmd("run", "ale", "--preview", "--until", "0.5", "--out", run, "--quiet")
+    assert rc == 0, err
+    rc, _, err = froth_cmd("surface", run, "--frames", "15", "--quiet")
+    assert rc == 0, err
+    v, t, n = read_mesh_ply(run / "surface_00015.ply", normals=True)
+    assert len(t) > 1000 and np.allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-5)

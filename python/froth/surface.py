@@ -55,7 +55,27 @@ def reconstruct(x: np.ndarray, particle_radius: float) -> tuple[np.ndarray, np.n
     v = np.asarray(mesh.vertices, dtype=np.float64)
     t = np.asarray(mesh.triangles, dtype=np.int64)
     n = np.asarray(mesh_with_data.point_attributes["normals"], dtype=np.float64)
-    return v, t, n
+    return v, t, repair_normals(v, t, n)
+
+
+def repair_normals(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Unit vertex normals: splashsurf's smoothed ones where they are finite and not zero (a few
+    vertices of a fold come out NaN: the ale preview's frame 15 has three), else the
+    area-weighted normal of the vertex's triangles, else +z for a vertex in no triangle."""
+    n = np.array(n, dtype=np.float64, copy=True)
+    length = np.linalg.norm(n, axis=1)
+    bad = ~(np.isfinite(length) & (length > 1e-12))
+    if bad.any():
+        face = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])  # twice the area, outward
+        acc = np.zeros_like(v)
+        for k in range(3):
+            np.add.at(acc, t[:, k], face)
+        n[bad] = acc[bad]
+        length = np.linalg.norm(n, axis=1)
+        still = ~(np.isfinite(length) & (length > 1e-30))
+        n[still] = (0.0, 0.0, 1.0)
+        length[still] = 1.0
+    return n / length[:, None]
 
 
 def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None) -> bytes:
