@@ -24,18 +24,9 @@ pub enum FrothError {
         allowed: String,
     },
     /// The run would not fit this machine, or not at all: named by the parameter that sets
-    /// its size.
-    #[error(
-        "{what}: about {estimate} would need {needed}, more than the {limit} {limit_what}; {advice}"
-    )]
-    TooLarge {
-        what: String,
-        estimate: String,
-        needed: String,
-        limit: String,
-        limit_what: String,
-        advice: String,
-    },
+    /// its size (`parameter` reads "liquid.particle_radius = 0.001 m").
+    #[error("{parameter}: {message}")]
+    TooLarge { parameter: String, message: String },
     /// A solid whose geometry cannot be used.
     #[error("solid '{solid}': {message}")]
     Geometry { solid: String, message: String },

@@ -204,16 +204,16 @@ impl Estimate {
             .max_by(|a, b| a.bytes.total_cmp(&b.bytes))
             .expect("a refused estimate has parts");
         Err(FrothError::TooLarge {
-            what: worst.parameter.clone(),
-            estimate: format!("{:.3e} {}", worst.count, worst.what),
-            needed: format!(
-                "{} of memory ({} for the whole run)",
+            parameter: worst.parameter.clone(),
+            message: format!(
+                "about {:.3e} {} would need {} of memory ({} for the whole run), more than the {} this machine has; {}",
+                worst.count,
+                worst.what,
                 bytes(worst.bytes),
-                bytes(total)
+                bytes(total),
+                bytes(limit as f64),
+                worst.advice
             ),
-            limit: bytes(limit as f64),
-            limit_what: "this machine has".into(),
-            advice: worst.advice.clone(),
         })
     }
 }

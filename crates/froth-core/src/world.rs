@@ -569,7 +569,13 @@ impl World {
     /// below the limit.
     fn guard_liquid(&self, stage: Stage, dt: f64) -> Result<(), FrothError> {
         let p = self.liquid();
-        match guard::first_bad(&p.x, &p.v, Some(&p.gas), self.speed_limit, &self.speed_scale) {
+        match guard::first_bad(
+            &p.x,
+            &p.v,
+            Some(&p.gas),
+            self.speed_limit,
+            &self.speed_scale,
+        ) {
             None => Ok(()),
             Some((i, problem)) => Err(self.diverged(stage, Some(Kind::Liquid), i, problem, dt)),
         }
@@ -578,7 +584,13 @@ impl World {
     /// The guard on the bubbles after `stage`.
     fn guard_bubbles(&self, stage: Stage, dt: f64) -> Result<(), FrothError> {
         let b = self.bubbles();
-        match guard::first_bad(&b.x, &b.v, Some(&b.gas), self.speed_limit, &self.speed_scale) {
+        match guard::first_bad(
+            &b.x,
+            &b.v,
+            Some(&b.gas),
+            self.speed_limit,
+            &self.speed_scale,
+        ) {
             None => Ok(()),
             Some((i, problem)) => Err(self.diverged(stage, Some(Kind::Bubble), i, problem, dt)),
         }

@@ -342,5 +342,8 @@ fn a_particle_faster_than_the_scene_allows_stops_the_run() {
     w.liquid_mut().v[3] = DVec3::new(0.0, 1e5, 0.0);
     let e = w.step(0.01).unwrap_err();
     let text = e.to_string();
-    assert!(text.contains("above the limit of") && text.contains("sqrt(2 |g| H)"), "{text}");
+    assert!(
+        text.contains("above the limit of") && text.contains("sqrt(2 |g| H)"),
+        "{text}"
+    );
 }

@@ -163,7 +163,10 @@ impl Scene {
         d.set_item("parts", parts)?;
         d.set_item("bytes", e.bytes())?;
         d.set_item("limit", params.memory_limit)?;
-        d.set_item("refused", e.check(params.memory_limit).err().map(|e| e.to_string()))?;
+        d.set_item(
+            "refused",
+            e.check(params.memory_limit).err().map(|e| e.to_string()),
+        )?;
         Ok(d)
     }
     /// The scene's solids as the liquid sees them (distance fields), for moving points out of

@@ -84,7 +84,11 @@ pub fn solve(
                     };
                     (*max_divergence_error, p.divergence, mode)
                 }
-                Phase::Density => (*max_density_error, p.density, Mode::Density(&scratch.density)),
+                Phase::Density => (
+                    *max_density_error,
+                    p.density,
+                    Mode::Density(&scratch.density),
+                ),
             };
             if !warm_start {
                 field.iter_mut().for_each(|p| *p = 0.0);
