@@ -116,7 +116,7 @@ def test_broken_meshes_fail_check(write_scene, tmp_path):
     for name, body, words in cases:
         p = mesh_scene(write_scene, tmp_path, name, body)
         text = bad("check", p)
-        assert f"solid[1].file: " in text and name in text and words in text, (name, text)
+        assert "solid[1].file: " in text and name in text and words in text, (name, text)
 
 
 def test_good_mesh_passes(write_scene, tmp_path):

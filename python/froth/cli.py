@@ -12,7 +12,6 @@ import argparse
 import io
 import math
 import sys
-from pathlib import Path
 
 EXIT_SCENE = 2
 EXIT_SIM = 3
@@ -325,12 +324,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
-    """`froth run`; when it stops while writing a frame (a full disk, a second Ctrl-C), the run
-    directory keeps only whole frames, as stats.csv lists them."""
-    from froth import _froth
-    from froth.frames import default_run_dir, keep_whole_frames
+    """`froth run`, or `froth run --resume RUN_DIR`."""
     from froth.run import resume, run
-    from froth.scenes_index import scene_path
+    from froth.scenes_index import UnknownSceneError
 
     if args.resume is not None:
         clash = [o for o, v in (("SCENE", args.scene), ("--out", args.out), ("--set", args.sets), ("--preview", args.preview),
@@ -342,26 +338,19 @@ def _run(args) -> int:
     elif args.scene is None:
         print("froth: run: give a SCENE (a shipped name or a scene file), or --resume RUN_DIR", file=sys.stderr)
         return EXIT_SCENE
-    out = args.resume if args.resume is not None else args.out
-    if out is None:
-        path = scene_path(args.scene)
-        sc = _froth.load_scene(str(path), args.sets, args.preview)
-        out = default_run_dir(sc.name, path.stem, args.preview)
     try:
         if args.resume is not None:
             res = resume(args.resume, threads=args.threads, progress=not args.quiet)
         else:
-            res = run(args.scene, out=out, preview=args.preview, until=args.until, threads=args.threads,
+            res = run(args.scene, out=args.out, preview=args.preview, until=args.until, threads=args.threads,
                       seed=args.seed, sets=args.sets, progress=not args.quiet)
+    except UnknownSceneError:
+        raise  # a scene that is not there is bad input (exit 2), not a failed write
     except (OSError, KeyboardInterrupt) as e:
         print(f"froth: {_os_message(e)}" if isinstance(e, OSError) else "froth: interrupted", file=sys.stderr)
-        if Path(out).is_dir():
-            try:
-                note = keep_whole_frames(Path(out))
-            except OSError as e2:
-                note = f"{out}: could not set the run directory right ({_os_message(e2)}); `froth verify {out}` lists what is wrong"
-            if note:
-                print(f"froth: {note}", file=sys.stderr)
+        # The run loop kept only whole frames and says what it removed.
+        for note in getattr(e, "__notes__", []):
+            print(f"froth: {note}", file=sys.stderr)
         return EXIT_IO if isinstance(e, OSError) else 130
     state = "interrupted" if res.interrupted else "done"
     print(f"froth: {state}: {res.frames_written} frames, {res.steps} steps in {res.wall_s:.1f} s -> {res.out_dir}")

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from froth import _froth
-from froth.frames import PARTIAL_RE, prepare_run_dir
+from froth.frames import FRAME_RE, PARTIAL_RE, keep_whole_frames, prepare_run_dir
 from froth.scenes_index import scene_path
 
 # With output.checkpoint_every = 0: a checkpoint whenever this much wall time has passed.
@@ -152,19 +152,18 @@ def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) 
     if not scene_file.is_file():
         raise ResumeError(f"{out_dir}: no scene.toml: not a run directory written by `froth run`")
     sc = _froth.load_scene(str(scene_file))
-    ck, damaged = _froth.latest_checkpoint(str(out_dir))
+    world, ck, damaged = _froth.World.resume(str(out_dir), threads, sc)
     for d in damaged:
         print(f"froth: warning: skipping a damaged checkpoint: {d}", file=sys.stderr)
-    if ck is None:
+    if world is None:
         raise ResumeError(f"{out_dir}: no checkpoint to resume from in {out_dir / 'checkpoints'} (run the scene again)")
-    world = _froth.World.load(ck["path"], threads, sc)
     _note_threads(world, threads)
     frame = int(ck["frame"])
     rows = _read_stats(out_dir / "stats.csv", frame)
     # Frames after the checkpoint are written again; writes a kill cut short go.
-    for p in out_dir.glob("*_[0-9][0-9][0-9][0-9][0-9].*"):
-        kind, _, num = p.stem.partition("_")
-        if kind in ("liquid", "bubbles") and p.suffix in (".ply", ".vtu") and num.isdigit() and int(num) > frame:
+    for p in out_dir.iterdir():
+        m = FRAME_RE.fullmatch(p.name)
+        if m and int(m.group(2)) > frame and p.is_file():
             p.unlink()
     for d in (out_dir, out_dir / "checkpoints"):
         for p in d.glob(".*.partial"):
@@ -289,6 +288,22 @@ class _Run:
         write_text_atomic(out_dir / "stats.csv", stats_csv(self.rows))
 
     def go(self) -> RunResult:
+        """The frame loop. When it stops while writing a frame (a full disk, a second Ctrl-C),
+        the run directory keeps only whole frames, as stats.csv lists them; what was removed is
+        added to the exception as a note."""
+        try:
+            return self._loop()
+        except (OSError, KeyboardInterrupt) as e:
+            try:
+                note = keep_whole_frames(self.out_dir)
+            except OSError as e2:
+                note = (f"{self.out_dir}: could not set the run directory right ({e2.strerror or e2}); "
+                        f"`froth verify {self.out_dir}` lists what is wrong")
+            if note:
+                e.add_note(note)
+            raise
+
+    def _loop(self) -> RunResult:
         world, n_frames = self.world, self.n_frames
         bar = _progress(self.sc.end_time, self.progress)
         if bar is not None:

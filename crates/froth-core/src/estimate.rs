@@ -16,7 +16,6 @@
 
 use crate::error::FrothError;
 use crate::params::WorldParams;
-use crate::resolution::Resolution;
 
 /// Bytes a liquid particle takes besides its neighbour lists: store, scratch, solid contact,
 /// solver vectors, grid and frame-writing copies.
@@ -55,7 +54,7 @@ impl Estimate {
         if !(r > 0.0 && r.is_finite()) {
             return Estimate { parts };
         }
-        let res = Resolution::new(lp.kernel, r, lp.support_factor);
+        let res = lp.resolution();
         let v0 = res.volume;
         let ext = p.domain_max - p.domain_min;
         let domain_volume = ext.x.max(0.0) * ext.y.max(0.0) * ext.z.max(0.0);

@@ -111,6 +111,10 @@ impl Default for LiquidParams {
 }
 
 impl LiquidParams {
+    /// The kernel, rest volume and lattice of particles of these parameters.
+    pub fn resolution(&self) -> crate::resolution::Resolution {
+        crate::resolution::Resolution::new(self.kernel, self.particle_radius, self.support_factor)
+    }
     pub fn spacing(&self) -> f64 {
         2.0 * self.particle_radius
     }

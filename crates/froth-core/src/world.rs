@@ -204,7 +204,7 @@ impl World {
             })?;
         let pool = std::sync::Arc::new(pool);
         let lp = &params.liquid;
-        let res = Resolution::new(lp.kernel, lp.particle_radius, lp.support_factor);
+        let res = lp.resolution();
         let (solids, grid) = pool.install(|| -> Result<_, FrothError> {
             let solids = Solids::new(&params.solids, &res, 0.0)?;
             let grid =
@@ -475,12 +475,12 @@ impl World {
 
     /// Stage 9: the carbonation's stages, in order (`carbonation`'s module comment).
     fn carbonation_stages(&mut self, dt: f64) -> Result<(), FrothError> {
-        let bp = self.params.bubbles.clone().expect("the scene has bubbles");
+        // The stages' view of the world (a macro: each closure borrows its own fields).
         macro_rules! env {
             ($w:expr) => {
                 carbonation::Env {
                     params: &$w.params,
-                    bubbles: &bp,
+                    bubbles: $w.params.bubbles.as_ref().expect("the scene has bubbles"),
                     res: &$w.res,
                     solids: &$w.solids,
                     step: $w.counters.steps,
@@ -519,7 +519,12 @@ impl World {
             let env = env!(w);
             w.carbonation.coupling(&mut w.liquid, &env)
         });
-        if bp.two_way_coupling {
+        if self
+            .params
+            .bubbles
+            .as_ref()
+            .is_some_and(|b| b.two_way_coupling)
+        {
             self.guard_liquid(Stage::Coupling, dt)?;
         }
         self.stage(Stage::Events, |w| {

@@ -1,5 +1,6 @@
 //! Binary little-endian PLY of a frame's points: x, y, z, then the frame's columns in order
-//! (scalars as float, vectors as three floats NAME_x/_y/_z, counts and flags as uint).
+//! (scalars as float, vectors as three floats NAME_x/_y/_z, counts and flags as uint). A
+//! header comment gives each column's SI unit, from the store's column table.
 
 use froth_core::columns::{ColumnData, Frame};
 
@@ -46,9 +47,16 @@ fn value(d: &ColumnData, i: usize, out: &mut Vec<u8>) {
 /// The PLY file of `frame`.
 pub fn ply_bytes(frame: &Frame) -> Vec<u8> {
     let n = frame.positions.len();
+    let units: Vec<String> = frame
+        .columns
+        .iter()
+        .map(|(name, unit, _)| format!("{name} {unit}"))
+        .collect();
     let mut header = format!(
-        "ply\nformat binary_little_endian 1.0\ncomment froth liquid frame, SI units\nelement vertex {n}\n\
-         property float x\nproperty float y\nproperty float z\n"
+        "ply\nformat binary_little_endian 1.0\ncomment froth liquid frame, SI units\n\
+         comment units: x y z m; {}\nelement vertex {n}\n\
+         property float x\nproperty float y\nproperty float z\n",
+        units.join("; ")
     );
     for (name, _, d) in &frame.columns {
         assert_eq!(
@@ -100,6 +108,10 @@ mod tests {
         };
         let b = ply_bytes(&f);
         let text = String::from_utf8_lossy(&b);
+        assert!(
+            text.contains("comment units: x y z m; density kg/m^3; id 1\n"),
+            "{text}"
+        );
         let end = text.find("end_header\n").unwrap() + "end_header\n".len();
         assert_eq!(b.len() - end, 2 * (12 + 4 + 4));
         let x1 = f32::from_le_bytes(b[end + 20..end + 24].try_into().unwrap());

@@ -174,13 +174,7 @@ impl Scene {
     fn solids(&self) -> PyResult<SolidSet> {
         let params = froth_scene::build(&self.inner, 1, None)
             .map_err(|e| SceneError::new_err(e.to_string()))?;
-        let lp = &params.liquid;
-        let res = froth_core::resolution::Resolution::new(
-            lp.kernel,
-            lp.particle_radius,
-            lp.support_factor,
-        );
-        froth_core::solids::Solids::new(&params.solids, &res, 0.0)
+        froth_core::solids::Solids::new(&params.solids, &params.liquid.resolution(), 0.0)
             .map(|inner| SolidSet { inner })
             .map_err(py_err)
     }
@@ -347,20 +341,30 @@ impl World {
     fn load(py: Python<'_>, path: &str, threads: usize, scene: Option<&Scene>) -> PyResult<Self> {
         let file = PathBuf::from(path);
         let (header, state) = checkpoint::read(&file).map_err(checkpoint_err)?;
-        let loaded = match scene {
-            Some(s) => s.inner.clone(),
-            None => froth_scene::load_str(&header.scene, &file, &[], false).map_err(|e| {
-                CheckpointError::new_err(format!("{path}: the scene it holds: {e}"))
-            })?,
+        World::restored(py, &file, &header, state, threads, scene)
+    }
+
+    /// The run in `run_dir` restored from its newest checkpoint that reads back whole:
+    /// (world, that checkpoint's header as a dict with its `path`, the problems of newer
+    /// damaged ones); (None, None, problems) when there is none. The checkpoint is read once.
+    #[staticmethod]
+    #[pyo3(signature = (run_dir, threads = 0, scene = None))]
+    #[allow(clippy::type_complexity)]
+    fn resume(
+        py: Python<'_>,
+        run_dir: &str,
+        threads: usize,
+        scene: Option<&Scene>,
+    ) -> PyResult<(Option<Self>, Option<Py<PyAny>>, Vec<String>)> {
+        let (found, damaged) = py.detach(|| checkpoint::latest(&PathBuf::from(run_dir)));
+        let damaged: Vec<String> = damaged.into_iter().map(|e| e.to_string()).collect();
+        let Some((path, header, state)) = found else {
+            return Ok((None, None, damaged));
         };
-        let text = loaded.to_toml();
-        checkpoint::compatible(&header, &text)
-            .map_err(|m| CheckpointError::new_err(format!("{path}: {m}")))?;
-        let params = world_params(&loaded, threads, None)?;
-        let inner = py
-            .detach(|| CoreWorld::restore(params, state))
-            .map_err(|e| CheckpointError::new_err(format!("{path}: {e}")))?;
-        Ok(World { inner, scene: text })
+        let world = World::restored(py, &path, &header, state, threads, scene)?;
+        let d = header_dict(py, header)?;
+        d.set_item("path", path.display().to_string())?;
+        Ok((Some(world), Some(d.into_any().unbind()), damaged))
     }
 
     /// Saves the whole persistent state into the checkpoint file `path` (atomically).
@@ -724,19 +728,33 @@ impl World {
     }
 }
 
-/// The newest checkpoint of a run directory that reads back whole, as a dict (path, frame,
-/// frame_times, time, steps, n_liquid, n_bubbles, engine), or None; and the problems of newer
-/// ones that are damaged.
-#[pyfunction]
-fn latest_checkpoint(py: Python<'_>, run_dir: &str) -> PyResult<(Option<Py<PyAny>>, Vec<String>)> {
-    let (found, damaged) = py.detach(|| checkpoint::latest(&PathBuf::from(run_dir)));
-    let damaged: Vec<String> = damaged.into_iter().map(|e| e.to_string()).collect();
-    let Some((path, h, _)) = found else {
-        return Ok((None, damaged));
-    };
-    let d = header_dict(py, h)?;
-    d.set_item("path", path.display().to_string())?;
-    Ok((Some(d.into_any().unbind()), damaged))
+impl World {
+    /// A world from a checkpoint's `state`, with the scene it holds (or `scene`, which must be
+    /// the same resolved scene).
+    fn restored(
+        py: Python<'_>,
+        file: &std::path::Path,
+        header: &checkpoint::Header,
+        state: froth_core::State<'static>,
+        threads: usize,
+        scene: Option<&Scene>,
+    ) -> PyResult<Self> {
+        let path = file.display();
+        let loaded = match scene {
+            Some(s) => s.inner.clone(),
+            None => froth_scene::load_str(&header.scene, file, &[], false).map_err(|e| {
+                CheckpointError::new_err(format!("{path}: the scene it holds: {e}"))
+            })?,
+        };
+        let text = loaded.to_toml();
+        checkpoint::compatible(header, &text)
+            .map_err(|m| CheckpointError::new_err(format!("{path}: {m}")))?;
+        let params = world_params(&loaded, threads, None)?;
+        let inner = py
+            .detach(|| CoreWorld::restore(params, state))
+            .map_err(|e| CheckpointError::new_err(format!("{path}: {e}")))?;
+        Ok(World { inner, scene: text })
+    }
 }
 
 /// The header of the checkpoint file `path` (frame, frame_times, time, steps, n_liquid,
@@ -793,7 +811,6 @@ fn _froth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_scene, m)?)?;
     m.add_function(wrap_pyfunction!(write_pvd, m)?)?;
     m.add_function(wrap_pyfunction!(write_atomic, m)?)?;
-    m.add_function(wrap_pyfunction!(latest_checkpoint, m)?)?;
     m.add_function(wrap_pyfunction!(engine_id, m)?)?;
     m.add_function(wrap_pyfunction!(checkpoint_header, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
