@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Install the peer simulator SPlisHSPlasH (PyPI package `pysplishsplash`) used by
-# froth.bench_peer for benchmarks.
+# Install the peer simulators used by froth's benchmarks: SPlisHSPlasH (PyPI package
+# `pysplishsplash`, froth.bench_peer) and LAMMPS (PyPI package `lammps[mpi]`,
+# froth.bench_lammps, the DEM peer of the bubble contacts).
 #
 # Usage: bash scripts/install-peer.sh [VENV]      (default: <repo>/.venv)
 #
@@ -10,9 +11,14 @@
 # links the system libGL; without libgl1/libglvnd0/libx11-6 (and LD_PRELOAD of the
 # system libGLdispatch.so.0, which froth.bench_peer sets for its child process),
 # `import pysplishsplash` segfaults in __glDispatchInit.
+#
+# Why `lammps[mpi]`: the lammps wheel's liblammps.so links libmpi.so.12, which only the
+# `mpich` wheel (the [mpi] extra) provides, in <venv>/lib; plain `lammps` does not load.
+# froth.bench_lammps preloads that library itself, so no LD_LIBRARY_PATH is needed.
 set -euo pipefail
 
 PEER_VERSION="2.19.0"
+LAMMPS_VERSION="2025.7.22.4.0"
 REPO_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${1:-$REPO_ROOT/.venv}"
 APT_PKGS=(libgl1 libglvnd0 libx11-6)
@@ -63,6 +69,18 @@ else
     log "pip install pysplishsplash==$PEER_VERSION into $VENV (had: ${have_version:-none})"
     "$PY" -m pip install --disable-pip-version-check "pysplishsplash==$PEER_VERSION"
 fi
+have_lammps="$("$PY" - <<'EOF' 2>/dev/null || true
+from importlib.metadata import version
+version("mpich")  # the [mpi] extra; without it liblammps.so cannot load
+print(version("lammps"))
+EOF
+)"
+if [ "$have_lammps" = "$LAMMPS_VERSION" ]; then
+    log "lammps[mpi] $LAMMPS_VERSION already installed in $VENV"
+else
+    log "pip install lammps[mpi]==$LAMMPS_VERSION into $VENV (had: ${have_lammps:-none})"
+    "$PY" -m pip install --disable-pip-version-check "lammps[mpi]==$LAMMPS_VERSION"
+fi
 if ! "$PY" -c "import numpy" >/dev/null 2>&1; then
     "$PY" -m pip install --disable-pip-version-check numpy
 fi
@@ -80,3 +98,14 @@ if [ -z "$GLD" ]; then
 fi
 LD_PRELOAD="$GLD" "$PY" -c "import pysplishsplash, pysplishsplash.Exec" \
     && log "ok: pysplishsplash imports (LD_PRELOAD=$GLD)"
+"$PY" - <<'EOF' && log "ok: lammps imports and has GRANULAR"
+import ctypes, os, sys
+lib = os.path.join(sys.prefix, "lib", "libmpi.so.12")
+if os.path.isfile(lib):
+    ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+import lammps
+lmp = lammps.lammps(cmdargs=["-screen", "none", "-log", "none", "-nocite"])
+ok = lmp.has_package("GRANULAR")
+lmp.close()
+sys.exit(0 if ok else "lammps lacks the GRANULAR package")
+EOF

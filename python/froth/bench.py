@@ -135,20 +135,23 @@ def run_scene(ref: str, preview: bool, until: float | None, threads: int, every:
 # Fluid particle counts a benchmark run may have: below MIN_SIZE the block is a few particles
 # across, above MAX_SIZE one run takes more memory and time than a benchmark should.
 MIN_SIZE, MAX_SIZE, MAX_SIZES = 1000, 2_000_000, 16
+# Bubble counts of `--bubbles`: below, the box is a few bubbles across; above, the box's
+# liquid and bubbles take more memory than a benchmark should.
+BUBBLE_MIN, BUBBLE_MAX = 100, 2_000_000
 
 
-def parse_sizes(spec: str) -> list[int]:
-    """`--sizes`: fluid particle counts, comma separated, each MIN_SIZE to MAX_SIZE."""
+def parse_sizes(spec: str, lo: int = MIN_SIZE, hi: int = MAX_SIZE, what: str = "particles") -> list[int]:
+    """`--sizes` (fluid particles) or `--bubbles`: counts, comma separated, each lo to hi."""
     items = [s.strip() for s in str(spec).split(",")]
     if not any(items) or len(items) > MAX_SIZES:
-        raise ValueError(f"'{spec}': give 1 to {MAX_SIZES} particle counts, comma separated (e.g. 25000,50000)")
+        raise ValueError(f"'{spec}': give 1 to {MAX_SIZES} {what[:-1]} counts, comma separated (e.g. 25000,50000)")
     out = []
     for s in items:
         if not s.isascii() or not s.isdigit():
-            raise ValueError(f"'{spec}': '{s}' is not a whole number of particles")
+            raise ValueError(f"'{spec}': '{s}' is not a whole number of {what}")
         n = int(s)
-        if not MIN_SIZE <= n <= MAX_SIZE:
-            raise ValueError(f"'{spec}': {n} is out of range; allowed {MIN_SIZE} to {MAX_SIZE} particles")
+        if not lo <= n <= hi:
+            raise ValueError(f"'{spec}': {n} is out of range; allowed {lo} to {hi} {what}")
         out.append(n)
     return out
 
@@ -172,37 +175,68 @@ def _write_json(p: Path | None, obj) -> None:
         write_atomic(p, json.dumps(obj, indent=2).encode())
 
 
+def _print_table(results: list[dict], spans) -> None:
+    """Per size and span: both programs' particle-steps/s and the ratio, median and spread."""
+    import statistics
+
+    print("\n| n | span | froth particle-steps/s | SPlisHSPlasH particle-steps/s | ratio (median, range) | froth us/particle-step |")
+    print("|---|---|---|---|---|---|")
+    for n in dict.fromkeys(r["target"] for r in results):
+        rows = [r for r in results if r["target"] == n]
+        for span, t in spans:
+            key = "" if span == "short" else "flow_"
+            ours = [r[f"{key}froth"]["particle_steps_per_s"] for r in rows]
+            peer = [r[f"{key}splishsplash"]["particle_steps_per_s"] for r in rows if f"{key}splishsplash" in r]
+            ratio = [r[f"{key}ratio"] for r in rows if f"{key}ratio" in r]
+            fmt = lambda xs: ", ".join(f"{x:.2e}" for x in xs) or "-"
+            rr = f"{statistics.median(ratio):.2f} ({min(ratio):.2f}-{max(ratio):.2f})" if ratio else "-"
+            cost = statistics.median(1e6 / x for x in ours)
+            print(f"| {rows[0]['froth']['fluid_particles']:,} | {span} {t:g} s | {fmt(ours)} | {fmt(peer)} | {rr} | {cost:.2f} |")
+
+
 def main(args) -> int:
     target = _json_target(args.json)
+    if getattr(args, "bubbles", None):
+        from froth.bench_bubbles import main as bubbles_main
+
+        _write_json(target, bubbles_main(args))
+        return 0
     if args.scene:
         res = run_scene(args.scene, args.preview, args.until, args.threads, args.every)
         _write_json(target, res)
         return 0
     sizes = args.sizes if isinstance(args.sizes, list) else parse_sizes(args.sizes)
+    flow = float(getattr(args, "flow_time", 0.0) or 0.0)
+    # The short run (the column at rest, before it has moved much), then the flow: the surge,
+    # its impact on the far wall and the slosh (hundreds of steps).
+    spans = [("short", args.sim_time)] + ([("flow", flow)] if flow > 0 else [])
     results = []
     peer_error = None
     for n in sizes:
         r = radius_for(n)
         for rep in range(max(1, args.repeats)):
             row = {"target": n, "particle_radius": r, "repeat": rep}
-            ours = run_froth(r, args.sim_time, args.threads)
-            row["froth"] = ours
-            print(f"n~{n:>7} r={r:.6f} froth: {ours['fluid_particles']} particles, {ours['steps']} steps, "
-                  f"{ours['wall_s']:.2f} s, {ours['particle_steps_per_s']:.3e} particle-steps/s", flush=True)
-            if not args.no_peer and peer_error is None:
-                try:
-                    from froth.bench_peer import run_splishsplash
+            for span, t in spans:
+                ours = run_froth(r, t, args.threads)
+                key = "" if span == "short" else "flow_"
+                row[f"{key}froth"] = ours
+                print(f"n~{n:>7} r={r:.6f} {span} {t:g} s froth: {ours['fluid_particles']} particles, {ours['steps']} steps, "
+                      f"{ours['wall_s']:.2f} s, {ours['particle_steps_per_s']:.3e} particle-steps/s", flush=True)
+                if not args.no_peer and peer_error is None:
+                    try:
+                        from froth.bench_peer import run_splishsplash
 
-                    peer = run_splishsplash(particle_radius=r, sim_time=args.sim_time, threads=args.threads)
-                    row["splishsplash"] = peer
-                    ratio = ours["particle_steps_per_s"] / peer["particle_steps_per_s"]
-                    row["ratio"] = ratio
-                    print(f"{'':>10} SPlisHSPlasH: {peer['fluid_particles']} particles, {peer['steps']} steps, "
-                          f"{peer['wall_s']:.2f} s, {peer['particle_steps_per_s']:.3e} particle-steps/s; "
-                          f"froth / SPlisHSPlasH = {ratio:.2f}", flush=True)
-                except RuntimeError as e:
-                    peer_error = str(e)
-                    print(f"froth: SPlisHSPlasH not run: {e}", file=sys.stderr)
+                        peer = run_splishsplash(particle_radius=r, sim_time=t, threads=args.threads)
+                        row[f"{key}splishsplash"] = peer
+                        ratio = ours["particle_steps_per_s"] / peer["particle_steps_per_s"]
+                        row[f"{key}ratio"] = ratio
+                        print(f"{'':>10} SPlisHSPlasH: {peer['fluid_particles']} particles, {peer['steps']} steps, "
+                              f"{peer['wall_s']:.2f} s, {peer['particle_steps_per_s']:.3e} particle-steps/s; "
+                              f"froth / SPlisHSPlasH = {ratio:.2f}", flush=True)
+                    except RuntimeError as e:
+                        peer_error = str(e)
+                        print(f"froth: SPlisHSPlasH not run: {e}", file=sys.stderr)
             results.append(row)
-    _write_json(target, {"sim_time": args.sim_time, "threads": args.threads, "results": results})
+    _print_table(results, spans)
+    _write_json(target, {"sim_time": args.sim_time, "flow_time": flow, "threads": args.threads, "results": results})
     return 0

@@ -100,8 +100,17 @@ def _sizes(s: str) -> list[int]:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
+def _bubble_sizes(s: str) -> list[int]:
+    from froth.bench import parse_sizes, BUBBLE_MIN, BUBBLE_MAX
+
+    try:
+        return parse_sizes(s, BUBBLE_MIN, BUBBLE_MAX, "bubbles")
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
 def parser() -> argparse.ArgumentParser:
-    from froth.bench import MAX_SIZE, MIN_SIZE
+    from froth.bench import MAX_SIZE, MIN_SIZE, BUBBLE_MIN, BUBBLE_MAX
 
     threads = _whole(0, MAX_THREADS, "threads", " (all cores)")
     seconds = _number(0.0, 1e6, "seconds")
@@ -173,6 +182,8 @@ def parser() -> argparse.ArgumentParser:
                    help=f"fluid particle counts, comma separated, each {MIN_SIZE} to {MAX_SIZE}")
     b.add_argument("--sim-time", type=_number(0.0, 60.0, "seconds"), default=0.1, help="simulated time per run [s], (0, 60]")
     b.add_argument("--threads", type=threads, default=2, help=f"worker threads (0 = all cores, at most {MAX_THREADS})")
+    b.add_argument("--flow-time", type=_number(0.0, 60.0, "seconds", low_open=False), default=0.5,
+                   help="then a second run of the dam break's flow, the surge and its impact, this long [s], [0, 60]; 0: the short run only")
     b.add_argument("--repeats", type=_whole(1, 100, "repeats"), default=1, help="alternating repeats per size, 1 to 100")
     b.add_argument("--no-peer", action="store_true", help="do not run SPlisHSPlasH")
     b.add_argument("--json", type=path, help="also write the results to this JSON file")
@@ -180,6 +191,10 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--preview", action="store_true", help="with --scene: the preview resolution")
     b.add_argument("--until", type=seconds, help="with --scene: simulate until this time [s]")
     b.add_argument("--every", type=seconds, default=0.5, help="with --scene: report every this many simulated seconds")
+    b.add_argument("--bubbles", type=_bubble_sizes, help="instead: the bubble phase in a bubbly box of about N bubbles "
+                   f"(comma separated, each {BUBBLE_MIN} to {BUBBLE_MAX}), beside LAMMPS on the raft's contacts")
+    b.add_argument("--bubble-steps", type=_whole(1, 100000, "steps"), default=20, help="with --bubbles: timed liquid steps")
+    b.add_argument("--bubble-warmup", type=_whole(0, 100000, "steps"), default=5, help="with --bubbles: untimed steps first")
     return p
 
 

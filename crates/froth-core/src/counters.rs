@@ -160,6 +160,10 @@ pub struct Counters {
     pub bubbles_escaped: u64,
     /// Bubble sub-steps of the last step.
     pub bubble_substeps: usize,
+    /// Bubble sub-steps summed over bubbles and steps; those of bubbles in contact (with
+    /// partners or a wall near: what a DEM code integrates).
+    pub bubble_substeps_total: u64,
+    pub contact_substeps_total: u64,
     /// Times the bubble grid was made anew (it follows the bubbles' bounding box).
     pub bubble_grid_builds: u64,
     /// Wall-clock seconds spent per stage so far.

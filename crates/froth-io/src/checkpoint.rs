@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"FROTHCKP";
 /// Version of the file layout and of the body's serde shape.
-pub const FORMAT: u32 = 1;
+pub const FORMAT: u32 = 2;
 /// Checkpoints kept in a run directory.
 pub const KEEP: usize = 2;
 

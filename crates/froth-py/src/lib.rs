@@ -651,6 +651,16 @@ impl World {
     fn bubble_substeps(&self) -> usize {
         self.inner.counters().bubble_substeps
     }
+    /// Bubble sub-steps summed over bubbles and steps since the start.
+    #[getter]
+    fn bubble_substeps_total(&self) -> u64 {
+        self.inner.counters().bubble_substeps_total
+    }
+    /// The same for bubbles in contact (with partners or a wall near): the DEM part.
+    #[getter]
+    fn contact_substeps_total(&self) -> u64 {
+        self.inner.counters().contact_substeps_total
+    }
     /// Wall-clock seconds so far per stage of the step (`stage.NAME`, in the order of
     /// docs/design/step.md) and per profile group: liquid, gas_transfer, bubble_pairs,
     /// bubble_motion, bubble_events; and the number of bubble grid builds.

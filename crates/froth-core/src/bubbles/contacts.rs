@@ -60,28 +60,43 @@ pub fn build(
         bonds.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
     adjacency.par_sort_unstable();
     // A pair enters if its surfaces can meet within the step (gap < skin), or if it is bonded
-    // and its bond has not yet stretched to breaking (gap < bond_reach). One pass, a row per
-    // bubble, concatenated in bubble order.
-    let rows: Vec<Vec<(u32, bool)>> = (0..n)
+    // and its bond has not yet stretched to breaking (gap < bond_reach). One pass, rows in
+    // chunks of bubbles (one allocation a chunk, not a bubble), concatenated in bubble order.
+    const CHUNK: usize = 256;
+    let far = skin.max(bond_reach);
+    let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<bool>)> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .map(|i| {
-            let lo = adjacency.partition_point(|p| p.0 < id[i]);
-            let hi = lo + adjacency[lo..].partition_point(|p| p.0 == id[i]);
-            let partners = &adjacency[lo..hi];
-            let mut row = Vec::new();
-            grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
-                let gap = d.length() - r[i] - r[j];
-                if gap >= skin.max(bond_reach) {
-                    return;
-                }
-                let bonded = dry[i]
-                    && dry[j]
-                    && (gap <= 0.0 || (gap < bond_reach && partners.iter().any(|p| p.1 == id[j])));
-                if gap < skin || bonded {
-                    row.push((j as u32, bonded));
-                }
-            });
-            row
+        .map(|c| {
+            let (lo_i, hi_i) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
+            let mut ends = Vec::with_capacity(hi_i - lo_i);
+            let mut js = Vec::new();
+            let mut bs = Vec::new();
+            for i in lo_i..hi_i {
+                let lo = adjacency.partition_point(|p| p.0 < id[i]);
+                let hi = lo + adjacency[lo..].partition_point(|p| p.0 == id[i]);
+                let partners = &adjacency[lo..hi];
+                grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
+                    let touch = r[i] + r[j];
+                    // Beyond reach without the square root (most candidates).
+                    if d.length_squared() >= (touch + far) * (touch + far) {
+                        return;
+                    }
+                    let gap = d.length() - touch;
+                    if gap >= far {
+                        return;
+                    }
+                    let bonded = dry[i]
+                        && dry[j]
+                        && (gap <= 0.0
+                            || (gap < bond_reach && partners.iter().any(|p| p.1 == id[j])));
+                    if gap < skin || bonded {
+                        js.push(j as u32);
+                        bs.push(bonded);
+                    }
+                });
+                ends.push(js.len() as u32);
+            }
+            (ends, js, bs)
         })
         .collect();
     out.start.clear();
@@ -90,13 +105,18 @@ pub fn build(
     out.j.clear();
     out.row.clear();
     out.bonded.clear();
-    for (i, row) in rows.iter().enumerate() {
-        for &(j, b) in row {
-            out.j.push(j);
-            out.row.push(i as u32);
-            out.bonded.push(b);
+    let mut i = 0u32;
+    for (ends, js, bs) in &chunks {
+        let base = out.j.len() as u32;
+        let mut from = 0usize;
+        for &e in ends {
+            out.row.extend(std::iter::repeat_n(i, e as usize - from));
+            from = e as usize;
+            out.start.push(base + e);
+            i += 1;
         }
-        out.start.push(out.j.len() as u32);
+        out.j.extend_from_slice(js);
+        out.bonded.extend_from_slice(bs);
     }
 }
 

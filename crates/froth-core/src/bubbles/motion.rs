@@ -36,6 +36,7 @@ use crate::params::BubbleParams;
 use crate::solids::Solids;
 use glam::DVec3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What the liquid says about each bubble this step.
 #[derive(Clone, Debug, Default)]
@@ -152,155 +153,228 @@ impl<'a> Model<'a> {
     }
 }
 
-/// Everything a sub-step reads.
-struct Step<'a> {
-    radius: &'a [f64],
-    solids: Option<&'a Solids>,
-    env: &'a Surroundings,
-    model: &'a Model<'a>,
-    mass: &'a [f64],
-    /// Bubbles that may touch a wall during this step (the others skip the wall search).
-    near_wall: &'a [bool],
-    /// Per pair entry: collision and cohesion stiffness, collision and cohesion damping (fixed
-    /// over the step: radii and masses do not change within it).
-    springs: &'a [[f64; 4]],
-    /// The same for each bubble against a wall (effective mass: the bubble's).
-    wall_springs: &'a [[f64; 4]],
-    strength: f64,
-    external: Option<&'a [DVec3]>,
+/// The sub-step counts a group of bubbles may take: 1 to 4, then about 25 % apart
+/// (5, 6, 8, 10, 12, 16, 20, 24, 32, ...), so that components of similar need share passes.
+pub fn ladder(n: usize) -> usize {
+    if n <= 4 {
+        return n.max(1);
+    }
+    let mut base = 4;
+    loop {
+        for m in [5, 6, 8] {
+            let c = m * base / 4;
+            if n <= c {
+                return c;
+            }
+        }
+        base *= 2;
+    }
 }
 
-impl Step<'_> {
-    /// Buoyancy, contacts, walls and external forces at the current state; then breaks the
-    /// bonds stretched beyond their strength (both rows of a pair decide alike: the overlap
-    /// and the bond flag are the same from either side).
-    fn forces(
-        &self,
-        b: &BubbleParticles,
-        pairs: &mut Pairs,
-        force: &mut [DVec3],
-        wall_holds: &mut [bool],
-    ) {
-        let (radius, model, strength) = (self.radius, self.model, self.strength);
-        {
-            let (x, v, dry, wb) = (&b.x, &b.v, &b.dry, &b.wall_bond);
-            let pr: &Pairs = pairs;
-            force
-                .par_iter_mut()
-                .zip(wall_holds.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (f, holds))| {
-                    let mut sum = model.buoyancy(b.gas[i], self.env.immersion[i]);
-                    for k in pr.range(i) {
-                        let j = pr.j[k] as usize;
-                        let d = x[i] - x[j];
-                        let dist = d.length();
-                        if dist <= 0.0 {
-                            continue;
-                        }
-                        let nrm = d / dist;
-                        let overlap = radius[i] + radius[j] - dist;
-                        let vn = (v[i] - v[j]).dot(nrm);
-                        let [kc, kh, cc, ch] = self.springs[k];
-                        let nf = collision::normal_force(
-                            overlap,
-                            vn,
-                            kc,
-                            kh,
-                            cc,
-                            ch,
-                            pr.bonded[k],
-                            strength,
-                        );
-                        sum += nrm * nf.force;
-                        if pr.bonded[k] && nf.bond_holds {
-                            // Bonded dry foam resists shear through its films: a tangential dashpot
-                            // with the normal damping constant (wet contacts have none, as the
-                            // paper says: the liquid between them lubricates).
-                            let vt = (v[i] - v[j]) - nrm * vn;
-                            sum -= vt * ch;
-                        }
-                    }
-                    let mut bond_kept = false;
-                    if let (Some(s), true) = (self.solids, self.near_wall[i]) {
-                        let bonded = wb[i] && dry[i];
-                        let [kc, kh, cc, ch] = self.wall_springs[i];
-                        let reach = radius[i]
-                            + if bonded && kh > 0.0 {
-                                strength / kh
-                            } else {
-                                0.0
-                            };
-                        s.surfaces_near(x[i], reach, |_, phi, nrm, vw| {
-                            let overlap = radius[i] - phi;
-                            let vn = (v[i] - vw).dot(nrm);
-                            let Normal { force, bond_holds } = collision::normal_force(
-                                overlap, vn, kc, kh, cc, ch, bonded, strength,
-                            );
-                            sum += nrm * force;
-                            if bonded && bond_holds {
-                                let vt = (v[i] - vw) - nrm * vn;
-                                sum -= vt * ch;
-                            }
-                            bond_kept |= bond_holds;
-                        });
-                    }
-                    if let Some(e) = self.external {
-                        sum += e[i];
-                    }
-                    *f = sum;
-                    *holds = bond_kept;
-                });
-        }
-        let x = &b.x;
-        let (row, js) = (&pairs.row, &pairs.j);
-        pairs
-            .bonded
-            .par_iter_mut()
-            .enumerate()
-            .for_each(|(k, bonded)| {
-                if *bonded {
-                    let (i, j) = (row[k] as usize, js[k] as usize);
-                    let overlap = radius[i] + radius[j] - (x[i] - x[j]).length();
-                    let (_, kh) = model.stiffness(radius[i].min(radius[j]));
-                    if overlap < 0.0 && -kh * overlap > strength {
-                        *bonded = false;
+/// The implicit drag of one half kick of length tau, frozen over the step:
+/// v' = a v + b F + c, with a = (m/tau)/D, b = 1/D, c = beta_l v_f / D and
+/// D = m/tau + beta_l + beta_a; the liquid receives (v_f - v') beta_l tau.
+#[derive(Clone, Copy, Debug, Default)]
+struct Kick {
+    a: f64,
+    b: f64,
+    c: DVec3,
+    vf: DVec3,
+    bl_tau: f64,
+}
+
+impl Kick {
+    #[inline]
+    fn apply(&self, v: DVec3, f: DVec3, impulse: &mut DVec3) -> DVec3 {
+        let vn = v * self.a + f * self.b + self.c;
+        *impulse += (self.vf - vn) * self.bl_tau;
+        vn
+    }
+}
+
+/// Bubbles that take the same number of sub-steps: whole connected components of the pair
+/// graph (a pair's two bubbles must see their force at the same instants, or momentum is not
+/// conserved), gathered into compact arrays in bubble order.
+#[derive(Default)]
+struct Group {
+    substeps: usize,
+    /// The bubble (index in the store) of each member, ascending.
+    idx: Vec<u32>,
+    /// Members in a component with pairs or near a wall (the others move alone).
+    coupled: usize,
+    x: Vec<DVec3>,
+    v: Vec<DVec3>,
+    x_next: Vec<DVec3>,
+    v_next: Vec<DVec3>,
+    radius: Vec<f64>,
+    /// Buoyancy and external forces, constant over the step [N].
+    load: Vec<DVec3>,
+    kick: Vec<Kick>,
+    impulse: Vec<DVec3>,
+    near_wall: Vec<bool>,
+    dry: Vec<bool>,
+    wall_bond: Vec<bool>,
+    wall_springs: Vec<[f64; 4]>,
+    /// Pair rows in local indices: partners of member i are `j[start[i]..start[i + 1]]`.
+    start: Vec<u32>,
+    j: Vec<u32>,
+    springs: Vec<[f64; 4]>,
+    /// Bond flags, written by the row's own bubble only (so any thread count gives the same).
+    bonded: Vec<AtomicBool>,
+    /// The entry of `Pairs` each row came from.
+    entry: Vec<u32>,
+}
+
+/// The workspace of `advance`, kept from step to step (no allocation once warm).
+#[derive(Default)]
+pub struct MotionWork {
+    mass: Vec<f64>,
+    need: Vec<usize>,
+    coupled: Vec<bool>,
+    near_wall: Vec<bool>,
+    springs: Vec<[f64; 4]>,
+    wall_springs: Vec<[f64; 4]>,
+    parent: Vec<u32>,
+    local: Vec<u32>,
+    groups: Vec<Group>,
+}
+
+fn find(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let p = parent[parent[i as usize] as usize];
+        parent[i as usize] = p;
+        i = p;
+    }
+    i
+}
+
+/// What every pass reads besides its group.
+struct Ctx<'a> {
+    solids: Option<&'a Solids>,
+    strength: f64,
+}
+
+/// One pass over a group: forces at the current state (bonds stretched beyond their strength
+/// break), then the half kick that ends a sub-step (`end`), then the half kick and drift that
+/// begin the next (`begin`). Velocity Verlet with the drag implicit in each half kick: the
+/// dashpots see the half-step velocities. Reads `x`, `v`; writes `x_next`, `v_next`.
+fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
+    let strength = ctx.strength;
+    let Group {
+        x,
+        v,
+        x_next,
+        v_next,
+        radius,
+        load,
+        kick,
+        impulse,
+        near_wall,
+        dry,
+        wall_bond,
+        wall_springs,
+        start,
+        j,
+        springs,
+        bonded,
+        ..
+    } = g;
+    let (x, v, radius, start, j, springs, bonded) =
+        (&*x, &*v, &*radius, &*start, &*j, &*springs, &*bonded);
+    x_next
+        .par_iter_mut()
+        .zip(v_next.par_iter_mut())
+        .zip(impulse.par_iter_mut())
+        .zip(wall_bond.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (((xn, vn), imp), wb))| {
+            let (xi, vi, ri) = (x[i], v[i], radius[i]);
+            let mut f = load[i];
+            for k in start[i] as usize..start[i + 1] as usize {
+                let jl = j[k] as usize;
+                let d = xi - x[jl];
+                let d2 = d.length_squared();
+                let bond = bonded[k].load(Ordering::Relaxed);
+                let touch = ri + radius[jl];
+                // Apart and not bonded: no force (the common case of a skin pair).
+                if !bond && d2 > touch * touch {
+                    continue;
+                }
+                let dist = d2.sqrt();
+                if dist <= 0.0 {
+                    continue;
+                }
+                let nrm = d / dist;
+                let vn_rel = (vi - v[jl]).dot(nrm);
+                let [kc, kh, cc, ch] = springs[k];
+                let nf =
+                    collision::normal_force(touch - dist, vn_rel, kc, kh, cc, ch, bond, strength);
+                f += nrm * nf.force;
+                if bond {
+                    if nf.bond_holds {
+                        // Bonded dry foam resists shear through its films: a tangential dashpot
+                        // with the normal damping constant (wet contacts have none, as the
+                        // paper says: the liquid between them lubricates).
+                        f -= ((vi - v[jl]) - nrm * vn_rel) * ch;
+                    } else {
+                        bonded[k].store(false, Ordering::Relaxed);
                     }
                 }
-            });
-    }
-
-    /// v <- v + tau F / m with the drag implicit: (m/tau + beta) v' = m v/tau + F + beta v_f.
-    fn kick(&self, b: &mut BubbleParticles, force: &[DVec3], impulse: &mut [DVec3], tau: f64) {
-        let (env, model, radius, mass) = (self.env, self.model, self.radius, self.mass);
-        b.v.par_iter_mut()
-            .zip(impulse.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (vi, ji))| {
-                let s = env.immersion[i];
-                let vf = env.fluid_velocity[i];
-                let (bl, ba) = model.betas(radius[i], (*vi - vf).length(), vi.length());
-                let bl = s * bl * env.drag_factor[i];
-                let ba = (1.0 - s) * ba;
-                let m = mass[i];
-                let vnew = (*vi * (m / tau) + force[i] + vf * bl) / (m / tau + bl + ba);
-                *ji += (vf - vnew) * (bl * tau);
-                *vi = vnew;
-            });
-    }
+            }
+            if let (Some(s), true) = (ctx.solids, near_wall[i]) {
+                let bonded = *wb && dry[i];
+                let [kc, kh, cc, ch] = wall_springs[i];
+                let reach = ri
+                    + if bonded && kh > 0.0 {
+                        strength / kh
+                    } else {
+                        0.0
+                    };
+                let mut holds = false;
+                s.surfaces_near(xi, reach, |_, phi, nrm, vw| {
+                    let vn_rel = (vi - vw).dot(nrm);
+                    let Normal { force, bond_holds } =
+                        collision::normal_force(ri - phi, vn_rel, kc, kh, cc, ch, bonded, strength);
+                    f += nrm * force;
+                    if bonded && bond_holds {
+                        f -= ((vi - vw) - nrm * vn_rel) * ch;
+                    }
+                    holds |= bond_holds;
+                });
+                if end && bonded {
+                    *wb = holds;
+                }
+            }
+            let mut vv = vi;
+            if end {
+                vv = kick[i].apply(vv, f, imp);
+            }
+            let mut xx = xi;
+            if begin {
+                vv = kick[i].apply(vv, f, imp);
+                xx = xi + vv * h;
+            }
+            *xn = xx;
+            *vn = vv;
+        });
+    std::mem::swap(&mut g.x, &mut g.x_next);
+    std::mem::swap(&mut g.v, &mut g.v_next);
 }
 
 /// What a call to `advance` did.
 #[derive(Clone, Debug, Default)]
 pub struct Report {
+    /// The most sub-steps any bubble took.
     pub substeps: usize,
+    /// Bubble sub-steps summed over the bubbles; those of bubbles in contact (pairs or walls).
+    pub bubble_substeps: u64,
+    pub contact_substeps: u64,
     /// Momentum the liquid gave each bubble through the drag over the step [N s] (its
     /// reaction is what two-way coupling gives back to the liquid).
     pub liquid_impulse: Vec<DVec3>,
 }
 
-/// Advances the bubbles over `dt`. `solids` (walls) may be absent; `external` adds forces [N]
-/// (tests push and pull foam with it).
+/// Advances the bubbles over `dt` (a fresh workspace; see `advance_in`).
 #[allow(clippy::too_many_arguments)]
 pub fn advance(
     b: &mut BubbleParticles,
@@ -313,26 +387,59 @@ pub fn advance(
     external: Option<&[DVec3]>,
     substep_cap: usize,
 ) -> Report {
+    advance_in(
+        &mut MotionWork::default(),
+        b,
+        radius,
+        pairs,
+        solids,
+        env,
+        model,
+        dt,
+        external,
+        substep_cap,
+    )
+}
+
+/// Advances the bubbles over `dt`. `solids` (walls) may be absent; `external` adds forces [N]
+/// (tests push and pull foam with it).
+///
+/// Multi-rate: the bubbles split into the connected components of the pair graph; a
+/// component takes 1/25 of the shortest contact time of its members (on `ladder`, at most
+/// `substep_cap`), a bubble with no partner and no wall near takes the step whole (the drag
+/// is implicit, so that is its exact terminal velocity). The drag coefficients are evaluated
+/// once, at the slips of the step's start, and held over its sub-steps: the implicit update's
+/// fixed point is still the exact terminal velocity, and the sub-steps lose their most costly
+/// part (the drag laws' powers).
+#[allow(clippy::too_many_arguments)]
+pub fn advance_in(
+    w: &mut MotionWork,
+    b: &mut BubbleParticles,
+    radius: &[f64],
+    pairs: &mut Pairs,
+    solids: Option<&Solids>,
+    env: &Surroundings,
+    model: &Model,
+    dt: f64,
+    external: Option<&[DVec3]>,
+    substep_cap: usize,
+) -> Report {
     let n = b.len();
     let p = model.p;
-    let mass: Vec<f64> = (0..n)
+    let strength = p.bond_strength;
+    let zeta = model.zeta;
+    (0..n)
         .into_par_iter()
         .map(|i| model.inertia(b.gas[i], env.immersion[i]))
-        .collect();
-    let shortest = -crate::reduce::max(n, f64::NEG_INFINITY, |i| {
-        -model.contact_time(mass[i], radius[i])
-    });
-    let subs = model.substeps(dt, shortest, substep_cap);
-    let h = dt / subs as f64;
-    let zeta = model.zeta;
-    let strength = p.bond_strength;
-    let mut impulse = vec![DVec3::ZERO; n];
-    let mut force = vec![DVec3::ZERO; n];
-    let mut wall_holds = vec![false; n];
+        .collect_into_vec(&mut w.mass);
+    let mass = &w.mass;
     // Which bubbles can reach a wall within this step: their radius, the longest bond, twice
     // what they travel at their present speed, and half a radius to spare.
-    let near_wall: Vec<bool> = match solids {
-        None => vec![false; n],
+    match solids {
+        None => {
+            w.near_wall.clear();
+            w.near_wall.resize(n, false);
+        }
         Some(s) => (0..n)
             .into_par_iter()
             .map(|i| {
@@ -343,8 +450,8 @@ pub fn advance(
                 s.surfaces_near(b.x[i], reach, |_, _, _, _| near = true);
                 near
             })
-            .collect(),
-    };
+            .collect_into_vec(&mut w.near_wall),
+    }
     let spring = |r: f64, m: f64| -> [f64; 4] {
         let (kc, kh) = model.stiffness(r);
         [
@@ -354,7 +461,7 @@ pub fn advance(
             collision::damping(kh, m, zeta),
         ]
     };
-    let springs: Vec<[f64; 4]> = (0..pairs.j.len())
+    (0..pairs.j.len())
         .into_par_iter()
         .map(|k| {
             let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
@@ -363,39 +470,170 @@ pub fn advance(
                 collision::pair_mass(mass[i], mass[j]),
             )
         })
-        .collect();
-    let wall_springs: Vec<[f64; 4]> = (0..n)
+        .collect_into_vec(&mut w.springs);
+    (0..n)
         .into_par_iter()
         .map(|i| spring(radius[i], mass[i]))
-        .collect();
-    let ctx = Step {
-        radius,
-        solids,
-        env,
-        model,
-        mass: &mass,
-        near_wall: &near_wall,
-        springs: &springs,
-        wall_springs: &wall_springs,
-        strength,
-        external,
-    };
-    ctx.forces(b, pairs, &mut force, &mut wall_holds);
-    for _ in 0..subs {
-        // Velocity Verlet: half kick, drift, forces at the new positions (damping with the
-        // half-step velocities), half kick. The drag is implicit in each half kick.
-        ctx.kick(b, &force, &mut impulse, 0.5 * h);
-        b.x.par_iter_mut()
-            .zip(b.v.par_iter())
-            .for_each(|(x, &v)| *x += v * h);
-        ctx.forces(b, pairs, &mut force, &mut wall_holds);
-        ctx.kick(b, &force, &mut impulse, 0.5 * h);
-        let dry = &b.dry;
-        b.wall_bond.par_iter_mut().enumerate().for_each(|(i, wb)| {
-            if *wb && dry[i] {
-                *wb = wall_holds[i];
+        .collect_into_vec(&mut w.wall_springs);
+    // Each bubble's own need: 1/25 of its shortest contact if it has partners or a wall near.
+    let near_wall = &w.near_wall;
+    (0..n)
+        .into_par_iter()
+        .map(|i| pairs.start[i + 1] > pairs.start[i] || near_wall[i])
+        .collect_into_vec(&mut w.coupled);
+    let coupled = &w.coupled;
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            if coupled[i] {
+                model.substeps(dt, model.contact_time(mass[i], radius[i]), substep_cap)
+            } else {
+                1
             }
-        });
+        })
+        .collect_into_vec(&mut w.need);
+    // Components of the pair graph (union-find, the smaller index the root: the same for
+    // any thread count); a component takes the largest need of its members.
+    w.parent.clear();
+    w.parent.extend(0..n as u32);
+    for k in 0..pairs.j.len() {
+        let (i, j) = (pairs.row[k], pairs.j[k]);
+        if j > i {
+            let (ri, rj) = (find(&mut w.parent, i), find(&mut w.parent, j));
+            if ri != rj {
+                let (lo, hi) = (ri.min(rj), ri.max(rj));
+                w.parent[hi as usize] = lo;
+            }
+        }
+    }
+    for i in 0..n {
+        let r = find(&mut w.parent, i as u32) as usize;
+        w.parent[i] = r as u32;
+        if r != i {
+            w.need[r] = w.need[r].max(w.need[i]);
+        }
+    }
+    // Groups by sub-step count, in ascending order of the count.
+    let mut counts: Vec<usize> = (0..n)
+        .map(|i| ladder(w.need[w.parent[i] as usize]).min(substep_cap.max(1)))
+        .collect();
+    let mut keys = counts.clone();
+    keys.sort_unstable();
+    keys.dedup();
+    if w.groups.len() < keys.len() {
+        w.groups.resize_with(keys.len(), Group::default);
+    }
+    for (g, &s) in w.groups.iter_mut().zip(&keys) {
+        g.substeps = s;
+        g.idx.clear();
+        g.coupled = 0;
+    }
+    w.local.clear();
+    for (i, c) in counts.drain(..).enumerate() {
+        let gi = keys.binary_search(&c).expect("a key");
+        let g = &mut w.groups[gi];
+        w.local.push(g.idx.len() as u32);
+        g.idx.push(i as u32);
+        g.coupled += coupled[i] as usize;
+    }
+    let groups = &mut w.groups[..keys.len()];
+    let ctx = Ctx { solids, strength };
+    let mut report = Report {
+        substeps: 1,
+        liquid_impulse: vec![DVec3::ZERO; n],
+        ..Default::default()
+    };
+    for g in groups.iter_mut() {
+        let subs = g.substeps;
+        let h = dt / subs as f64;
+        let tau = 0.5 * h;
+        let idx = &g.idx;
+        idx.par_iter()
+            .map(|&i| b.x[i as usize])
+            .collect_into_vec(&mut g.x);
+        idx.par_iter()
+            .map(|&i| b.v[i as usize])
+            .collect_into_vec(&mut g.v);
+        idx.par_iter()
+            .map(|&i| radius[i as usize])
+            .collect_into_vec(&mut g.radius);
+        idx.par_iter()
+            .map(|&i| {
+                let i = i as usize;
+                let mut f = model.buoyancy(b.gas[i], env.immersion[i]);
+                if let Some(e) = external {
+                    f += e[i];
+                }
+                f
+            })
+            .collect_into_vec(&mut g.load);
+        idx.par_iter()
+            .map(|&i| {
+                let i = i as usize;
+                let (s, vf, vi) = (env.immersion[i], env.fluid_velocity[i], b.v[i]);
+                let (bl, ba) = model.betas(radius[i], (vi - vf).length(), vi.length());
+                let bl = s * bl * env.drag_factor[i];
+                let ba = (1.0 - s) * ba;
+                let m_tau = mass[i] / tau;
+                let dd = m_tau + bl + ba;
+                Kick {
+                    a: m_tau / dd,
+                    b: 1.0 / dd,
+                    c: vf * (bl / dd),
+                    vf,
+                    bl_tau: bl * tau,
+                }
+            })
+            .collect_into_vec(&mut g.kick);
+        idx.par_iter()
+            .map(|&i| w.near_wall[i as usize])
+            .collect_into_vec(&mut g.near_wall);
+        idx.par_iter()
+            .map(|&i| b.dry[i as usize])
+            .collect_into_vec(&mut g.dry);
+        idx.par_iter()
+            .map(|&i| b.wall_bond[i as usize])
+            .collect_into_vec(&mut g.wall_bond);
+        idx.par_iter()
+            .map(|&i| w.wall_springs[i as usize])
+            .collect_into_vec(&mut g.wall_springs);
+        g.impulse.clear();
+        g.impulse.resize(idx.len(), DVec3::ZERO);
+        g.x_next.resize(idx.len(), DVec3::ZERO);
+        g.v_next.resize(idx.len(), DVec3::ZERO);
+        g.start.clear();
+        g.j.clear();
+        g.springs.clear();
+        g.bonded.clear();
+        g.entry.clear();
+        g.start.push(0);
+        for &i in idx.iter() {
+            for k in pairs.range(i as usize) {
+                g.j.push(w.local[pairs.j[k] as usize]);
+                g.springs.push(w.springs[k]);
+                g.bonded.push(AtomicBool::new(pairs.bonded[k]));
+                g.entry.push(k as u32);
+            }
+            g.start.push(g.j.len() as u32);
+        }
+        pass(g, &ctx, h, false, true);
+        for _ in 1..subs {
+            pass(g, &ctx, h, true, true);
+        }
+        pass(g, &ctx, h, true, false);
+        for (l, &i) in g.idx.iter().enumerate() {
+            let i = i as usize;
+            b.x[i] = g.x[l];
+            b.v[i] = g.v[l];
+            b.wall_bond[i] = g.wall_bond[l];
+            report.liquid_impulse[i] = g.impulse[l];
+        }
+        for (k, &e) in g.entry.iter().enumerate() {
+            pairs.bonded[e as usize] = g.bonded[k].load(Ordering::Relaxed);
+        }
+        report.substeps = report.substeps.max(subs);
+        report.bubble_substeps += (g.idx.len() * subs) as u64;
+        report.contact_substeps += (g.coupled * subs) as u64;
     }
     // A bubble that ended the step inside a solid is put back on its surface (the contact
     // springs normally keep it out).
@@ -406,10 +644,7 @@ pub fn advance(
         });
     }
     b.age.par_iter_mut().for_each(|a| *a += dt);
-    Report {
-        substeps: subs,
-        liquid_impulse: impulse,
-    }
+    report
 }
 
 #[cfg(test)]
@@ -540,5 +775,91 @@ mod tests {
                 rel / 0.02
             );
         }
+    }
+
+    #[test]
+    fn ladder_rounds_up_about_a_quarter_at_most() {
+        let steps: Vec<usize> = (1..=40).map(ladder).collect();
+        assert_eq!(&steps[..12], &[1, 2, 3, 4, 5, 6, 8, 8, 10, 10, 12, 12]);
+        for n in 1..5000 {
+            let l = ladder(n);
+            assert!(l >= n && (l as f64) <= 1.34 * n as f64 + 1.0, "{n} -> {l}");
+            assert!(ladder(n + 1) >= l);
+        }
+    }
+
+    /// Multi-rate: a colliding pair is sub-stepped, a bubble far from both takes the step whole
+    /// and ends exactly where it would alone; the pair's momentum is conserved exactly (the
+    /// contact forces are equal and opposite at every sub-step).
+    #[test]
+    fn free_bubbles_take_the_step_whole_and_pairs_conserve_momentum() {
+        let mut p = BubbleParams::default();
+        p.liquid_viscosity = 1e-30;
+        p.air_viscosity = 1e-30;
+        p.drag = DragLaw::Cleary2008 {
+            coefficient: 0.0,
+            switch_reynolds: f64::INFINITY,
+        };
+        let model = Model::new(&p, DVec3::new(0.0, 0.0, -9.81), 1000.0);
+        let r = 1e-3;
+        let bubble = |id: u64, x: f64, v: f64| super::super::Bubble {
+            id,
+            x: DVec3::new(x, 0.0, 0.0),
+            v: DVec3::new(v, 0.0, 0.0),
+            gas: volume_of(r),
+            ..Default::default()
+        };
+        let mut b = BubbleParticles::default();
+        b.push(bubble(0, -0.99 * r, 0.02));
+        b.push(bubble(1, 0.99 * r, -0.01));
+        b.push(bubble(2, 0.05, 0.0));
+        let env = Surroundings::uniform(3, 1.0);
+        let mut pairs = Pairs {
+            start: vec![0, 1, 2, 2],
+            j: vec![1, 0],
+            row: vec![0, 1],
+            bonded: vec![false, false],
+        };
+        let mut alone = BubbleParticles::default();
+        alone.push(bubble(2, 0.05, 0.0));
+        let mut no_pairs = Pairs {
+            start: vec![0, 0],
+            ..Default::default()
+        };
+        let m = model.inertia(volume_of(r), 1.0);
+        let px0 = m * (b.v[0].x + b.v[1].x);
+        let dt = 2e-3;
+        for _ in 0..5 {
+            let rep = advance(
+                &mut b, &[r; 3], &mut pairs, None, &env, &model, dt, None, 10_000,
+            );
+            assert!(
+                rep.substeps > 4,
+                "the pair is sub-stepped: {}",
+                rep.substeps
+            );
+            assert_eq!(rep.bubble_substeps, 2 * rep.substeps as u64 + 1);
+            assert_eq!(rep.contact_substeps, 2 * rep.substeps as u64);
+            let one = advance(
+                &mut alone,
+                &[r],
+                &mut no_pairs,
+                None,
+                &Surroundings::uniform(1, 1.0),
+                &model,
+                dt,
+                None,
+                10_000,
+            );
+            assert_eq!(one.substeps, 1);
+        }
+        assert_eq!(b.x[2], alone.x[0]);
+        assert_eq!(b.v[2], alone.v[0]);
+        let px = m * (b.v[0].x + b.v[1].x);
+        assert!(
+            (px - px0).abs() <= 1e-12 * m * 0.03,
+            "momentum {px0} -> {px}"
+        );
+        assert!(b.v[1].x > b.v[0].x, "the pair separates");
     }
 }

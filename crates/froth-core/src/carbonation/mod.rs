@@ -89,6 +89,7 @@ struct Work {
     impulse: Vec<DVec3>,
     events: Vec<Event>,
     spawn: Vec<Spawn>,
+    motion: motion::MotionWork,
 }
 
 /// The dissolved gas and the bubbles: persistent state and the step's workspace.
@@ -292,14 +293,11 @@ impl Carbonation {
             drag_factor: vec![1.0; n],
         };
         if bp.hindered_exponent > 0.0 && n > 0 {
-            let (lo, hi) = env.domain();
             if let Some(f) = hindered::drag_factors(
                 &st.bubbles.x,
                 &st.bubbles.gas,
                 &env.res.kernel,
                 bp.hindered_exponent,
-                lo,
-                hi,
             ) {
                 w.env.drag_factor = f;
             }
@@ -434,7 +432,8 @@ impl Carbonation {
             return;
         }
         let model = env.model();
-        let rep = motion::advance(
+        let rep = motion::advance_in(
+            &mut w.motion,
             &mut st.bubbles,
             &w.radius,
             &mut w.pairs,
@@ -446,6 +445,8 @@ impl Carbonation {
             10_000,
         );
         counters.bubble_substeps = rep.substeps;
+        counters.bubble_substeps_total += rep.bubble_substeps;
+        counters.contact_substeps_total += rep.contact_substeps;
         w.impulse = rep.liquid_impulse;
     }
 
