@@ -236,6 +236,28 @@ impl Grid {
         }
     }
 
+    /// Like `for_each_candidate`, for a reach that may exceed the cell size: every particle in
+    /// the cells within `reach` of `x`'s cell, in a fixed order.
+    #[inline]
+    pub fn for_each_candidate_within(&self, x: DVec3, reach: f64, mut f: impl FnMut(usize)) {
+        let c = self.cell_coords(x);
+        let k = ((reach * self.inv_cell_size).ceil() as usize).max(1);
+        let lo = |v: usize| v.saturating_sub(k);
+        let hi = |v: usize, n: usize| (v + k).min(n - 1);
+        for iz in lo(c[2])..=hi(c[2], self.dims[2]) {
+            for iy in lo(c[1])..=hi(c[1], self.dims[1]) {
+                let row = self.dims[0] * (iy + self.dims[1] * iz);
+                for ix in lo(c[0])..=hi(c[0], self.dims[0]) {
+                    let r = self.rank_of_cell[row + ix] as usize;
+                    let (a, b) = (self.cell_start[r], self.cell_start[r + 1]);
+                    for k in a..b {
+                        f(self.order[k as usize] as usize);
+                    }
+                }
+            }
+        }
+    }
+
     /// Calls `f(j, r_ij)` for every particle `j` within `radius` (<= cell size) of `x`,
     /// where `r_ij = x - x_j`. Set `skip` to exclude one index (the query particle itself).
     #[inline]
@@ -297,44 +319,46 @@ impl NeighborList {
             "search radius exceeds the cell size"
         );
         let n = queries.len();
-        // Pass 1: count, in parallel.
-        let counts: Vec<u32> = queries
-            .par_iter()
-            .enumerate()
-            .map(|(i, &x)| {
-                let mut c = 0u32;
-                let skip = if same_set { Some(i) } else { None };
-                grid.for_each_neighbor(x, set_positions, radius, skip, |_, _| c += 1);
-                c
+        // One traversal: chunks of queries fill their own buffers in parallel (one allocation
+        // a chunk), which are then copied into place in parallel. (Counting first and filling
+        // after took two traversals of the cells.)
+        const CHUNK: usize = 512;
+        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|c| {
+                let range = c * CHUNK..((c + 1) * CHUNK).min(n);
+                let mut ends = Vec::with_capacity(range.len());
+                let mut idx = Vec::new();
+                for i in range {
+                    let skip = if same_set { Some(i) } else { None };
+                    grid.for_each_neighbor(queries[i], set_positions, radius, skip, |j, _| {
+                        idx.push(j as u32)
+                    });
+                    ends.push(idx.len() as u32);
+                }
+                (ends, idx)
             })
             .collect();
         self.start.clear();
         self.start.reserve(n + 1);
         self.start.push(0);
-        let mut acc = 0u32;
-        for c in counts {
-            acc += c;
-            self.start.push(acc);
+        let mut base = 0u32;
+        for (ends, idx) in &parts {
+            self.start.extend(ends.iter().map(|e| base + e));
+            base += idx.len() as u32;
         }
-        self.index.resize(acc as usize, 0);
-        // Pass 2: each query fills its own row. Split the index buffer into disjoint rows.
-        let start = &self.start;
-        let mut rows: Vec<&mut [u32]> = Vec::with_capacity(n);
+        self.index.resize(base as usize, 0);
+        let mut slots: Vec<&mut [u32]> = Vec::with_capacity(parts.len());
         let mut rest: &mut [u32] = &mut self.index;
-        for i in 0..n {
-            let len = (start[i + 1] - start[i]) as usize;
-            let (row, tail) = std::mem::take(&mut rest).split_at_mut(len);
-            rows.push(row);
+        for (_, idx) in &parts {
+            let (slot, tail) = std::mem::take(&mut rest).split_at_mut(idx.len());
+            slots.push(slot);
             rest = tail;
         }
-        rows.into_par_iter().enumerate().for_each(|(i, row)| {
-            let mut k = 0;
-            let skip = if same_set { Some(i) } else { None };
-            grid.for_each_neighbor(queries[i], set_positions, radius, skip, |j, _| {
-                row[k] = j as u32;
-                k += 1;
-            });
-        });
+        slots
+            .into_par_iter()
+            .zip(parts.par_iter())
+            .for_each(|(slot, (_, idx))| slot.copy_from_slice(idx));
     }
 }
 

@@ -38,9 +38,18 @@ fn key(a: u64, b: u64) -> (u64, u64) {
 }
 
 /// Builds the pairs whose gap |x_i - x_j| - r_i - r_j is below `skin`, and the bonded pairs
-/// whose gap is below `bond_reach`, from `grid` (built on `x`, cell size at least
-/// 2 max(r) + max(skin, bond_reach)). A pair is bonded when both bubbles are dry and they touch
-/// now or were bonded before (`bonds`, sorted).
+/// whose gap is below `bond_reach`, from `grid` (built on `x`). A pair is bonded when both
+/// bubbles are dry and they touch now or were bonded before (`bonds`, sorted).
+///
+/// Only new contacts are searched in space: bonded partners are known by id, so a bond
+/// stretched beyond the skin is found from the bond list, and the cells need to fit the skin
+/// only. Nor need the cells fit the largest bubble (one large bubble would set the cell, and so
+/// the candidates, of all): bubbles of radius up to `r_cut = (cell - skin) / 2` are "small" and
+/// find each other in the 27 cells around them; a larger bubble searches as many cells as its
+/// reach r_i + r_max + skin takes, and gives its small partners their entry back. Rows list the
+/// spatial partners in grid order, then bonded partners beyond the skin by id, then the large
+/// partners by index: the same for any thread count.
+#[allow(clippy::too_many_arguments)]
 pub fn build(
     out: &mut Pairs,
     grid: &Grid,
@@ -53,50 +62,116 @@ pub fn build(
     bond_reach: f64,
 ) {
     let n = x.len();
-    let reach = grid.cell_size();
-    // Each bubble's bonded partners: both directions of every bond, sorted by id, so a bubble
-    // finds its partners with one search and checks a candidate against a handful of ids.
-    let mut adjacency: Vec<(u64, u64)> =
-        bonds.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
-    adjacency.par_sort_unstable();
+    let far = skin;
+    let r_cut = 0.5 * (grid.cell_size() - far);
+    let r_max = r.iter().copied().fold(0.0, f64::max);
+    // Each bubble's bonded partners by index, in compressed rows (bond order): ids map to
+    // indices through a table over the ids when they are dense (they are below the next id),
+    // or a sorted list otherwise.
+    let id_max = id.iter().copied().max().unwrap_or(0) as usize;
+    let table: Vec<u32> = if !bonds.is_empty() && id_max < 8 * n + 1024 {
+        let mut t = vec![u32::MAX; id_max + 1];
+        for (i, &d) in id.iter().enumerate() {
+            t[d as usize] = i as u32;
+        }
+        t
+    } else {
+        Vec::new()
+    };
+    let mut by_id: Vec<(u64, u32)> = Vec::new();
+    if !bonds.is_empty() && table.is_empty() {
+        by_id = id.iter().enumerate().map(|(i, &d)| (d, i as u32)).collect();
+        by_id.par_sort_unstable();
+    }
+    let index_of = |d: u64| -> Option<u32> {
+        if !table.is_empty() {
+            table.get(d as usize).copied().filter(|&k| k != u32::MAX)
+        } else {
+            by_id
+                .binary_search_by_key(&d, |e| e.0)
+                .ok()
+                .map(|k| by_id[k].1)
+        }
+    };
+    let linked: Vec<(u32, u32)> = bonds
+        .par_iter()
+        .filter_map(|&(a, b)| Some((index_of(a)?, index_of(b)?)))
+        .collect();
+    let mut adj_start = vec![0u32; n + 1];
+    for &(a, b) in &linked {
+        adj_start[a as usize + 1] += 1;
+        adj_start[b as usize + 1] += 1;
+    }
+    for i in 0..n {
+        adj_start[i + 1] += adj_start[i];
+    }
+    let mut adj = vec![0u32; adj_start[n] as usize];
+    let mut fill = adj_start.clone();
+    for &(a, b) in &linked {
+        adj[fill[a as usize] as usize] = b;
+        fill[a as usize] += 1;
+        adj[fill[b as usize] as usize] = a;
+        fill[b as usize] += 1;
+    }
     // A pair enters if its surfaces can meet within the step (gap < skin), or if it is bonded
     // and its bond has not yet stretched to breaking (gap < bond_reach). One pass, rows in
     // chunks of bubbles (one allocation a chunk, not a bubble), concatenated in bubble order.
     const CHUNK: usize = 256;
-    let far = skin.max(bond_reach);
-    let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<bool>)> = (0..n.div_ceil(CHUNK))
+    type Chunk = (Vec<u32>, Vec<u32>, Vec<bool>, Vec<(u32, u32, bool)>);
+    let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let (lo_i, hi_i) = (c * CHUNK, ((c + 1) * CHUNK).min(n));
             let mut ends = Vec::with_capacity(hi_i - lo_i);
             let mut js = Vec::new();
             let mut bs = Vec::new();
+            let mut back = Vec::new();
             for i in lo_i..hi_i {
-                let lo = adjacency.partition_point(|p| p.0 < id[i]);
-                let hi = lo + adjacency[lo..].partition_point(|p| p.0 == id[i]);
-                let partners = &adjacency[lo..hi];
-                grid.for_each_neighbor(x[i], x, reach, Some(i), |j, d| {
+                let partners = &adj[adj_start[i] as usize..adj_start[i + 1] as usize];
+                let small = r[i] <= r_cut;
+                let mut visit = |j: usize| {
+                    if j == i || (small && r[j] > r_cut) {
+                        return;
+                    }
+                    let d = x[i] - x[j];
                     let touch = r[i] + r[j];
                     // Beyond reach without the square root (most candidates).
                     if d.length_squared() >= (touch + far) * (touch + far) {
                         return;
                     }
                     let gap = d.length() - touch;
-                    if gap >= far {
+                    if gap >= skin {
                         return;
                     }
-                    let bonded = dry[i]
-                        && dry[j]
-                        && (gap <= 0.0
-                            || (gap < bond_reach && partners.iter().any(|p| p.1 == id[j])));
-                    if gap < skin || bonded {
-                        js.push(j as u32);
-                        bs.push(bonded);
+                    let bonded = dry[i] && dry[j] && (gap <= 0.0 || partners.contains(&(j as u32)));
+                    js.push(j as u32);
+                    bs.push(bonded);
+                    if !small && r[j] <= r_cut {
+                        back.push((j as u32, i as u32, bonded));
                     }
-                });
+                };
+                if small {
+                    grid.for_each_candidate(x[i], &mut visit);
+                } else {
+                    grid.for_each_candidate_within(x[i], r[i] + r_max + far, &mut visit);
+                }
+                // Bonds stretched beyond the skin (each side adds its own: the same test).
+                if dry[i] {
+                    for &j in partners {
+                        let j = j as usize;
+                        if !dry[j] {
+                            continue;
+                        }
+                        let gap = (x[i] - x[j]).length() - (r[i] + r[j]);
+                        if gap >= skin && gap < bond_reach {
+                            js.push(j as u32);
+                            bs.push(true);
+                        }
+                    }
+                }
                 ends.push(js.len() as u32);
             }
-            (ends, js, bs)
+            (ends, js, bs, back)
         })
         .collect();
     out.start.clear();
@@ -105,18 +180,33 @@ pub fn build(
     out.j.clear();
     out.row.clear();
     out.bonded.clear();
+    let mut back: Vec<(u32, u32, bool)> = chunks.iter().flat_map(|c| c.3.iter().copied()).collect();
+    back.par_sort_unstable_by_key(|e| (e.0, e.1));
+    let mut extra = back.iter().peekable();
     let mut i = 0u32;
-    for (ends, js, bs) in &chunks {
-        let base = out.j.len() as u32;
+    for (ends, js, bs, _) in &chunks {
         let mut from = 0usize;
         for &e in ends {
-            out.row.extend(std::iter::repeat_n(i, e as usize - from));
-            from = e as usize;
-            out.start.push(base + e);
+            let e = e as usize;
+            out.j.extend_from_slice(&js[from..e]);
+            out.bonded.extend_from_slice(&bs[from..e]);
+            while let Some(&&(row, big, bonded)) = extra.peek() {
+                if row != i {
+                    break;
+                }
+                out.j.push(big);
+                out.bonded.push(bonded);
+                extra.next();
+            }
+            let len = out.j.len() as u32;
+            out.row.extend(std::iter::repeat_n(
+                i,
+                (len - out.start[i as usize]) as usize,
+            ));
+            out.start.push(len);
+            from = e;
             i += 1;
         }
-        out.j.extend_from_slice(js);
-        out.bonded.extend_from_slice(bs);
     }
 }
 
@@ -132,4 +222,105 @@ pub fn surviving_bonds(p: &Pairs, id: &[u64], dry: &[bool]) -> Vec<(u64, u64)> {
     out.sort_unstable();
     out.dedup();
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::uniform;
+
+    /// The rows equal a brute-force search over all pairs, with a few bubbles far larger than
+    /// the grid's cells are made for (they search further and give their small partners their
+    /// entry), and bonds both kept and new: every pair within reach in both rows, with the
+    /// same flag, and nothing else.
+    #[test]
+    fn rows_match_a_search_of_all_pairs_with_large_bubbles_beyond_the_cell() {
+        let n = 1500;
+        let mut x = Vec::new();
+        let mut r = Vec::new();
+        for i in 0..n as u64 {
+            x.push(DVec3::new(
+                uniform(7, 1, i, 0, 0) * 0.03,
+                uniform(7, 1, i, 1, 0) * 0.03,
+                uniform(7, 1, i, 2, 0) * 0.03,
+            ));
+            // 3 % large bubbles (2-4 mm), the rest 0.4-1 mm.
+            let big = uniform(7, 2, i, 0, 0) < 0.03;
+            r.push(if big {
+                2e-3 + 2e-3 * uniform(7, 3, i, 0, 0)
+            } else {
+                0.4e-3 + 0.6e-3 * uniform(7, 3, i, 0, 0)
+            });
+        }
+        let dry: Vec<bool> = (0..n).map(|i| i % 3 != 0).collect();
+        let id: Vec<u64> = (0..n as u64).map(|i| 1000 + 7 * i).collect();
+        let (skin, bond_reach) = (0.2e-3f64, 0.5e-3f64);
+        // Old bonds: some pairs just apart (within bond_reach) that stay bonded.
+        let mut bonds = Vec::new();
+        for i in 0..n {
+            for j in i + 1..n {
+                let gap = (x[i] - x[j]).length() - r[i] - r[j];
+                if gap > 0.0 && gap < bond_reach && (i + j) % 2 == 0 {
+                    bonds.push(key(id[i], id[j]));
+                }
+            }
+        }
+        bonds.sort_unstable();
+        let far = skin.max(bond_reach);
+        let cell = 2.0 * 1e-3 + skin; // fits the small bubbles and the skin only
+        let mut grid = Grid::new(DVec3::splat(-0.001), DVec3::splat(0.031), cell).unwrap();
+        grid.build(&x);
+        let mut p = Pairs::default();
+        build(&mut p, &grid, &x, &r, &dry, &id, &bonds, skin, bond_reach);
+        let mut got: Vec<(usize, usize, bool)> = (0..p.j.len())
+            .map(|k| (p.row[k] as usize, p.j[k] as usize, p.bonded[k]))
+            .collect();
+        got.sort_unstable();
+        let mut want = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                if i == j {
+                    continue;
+                }
+                let gap = (x[i] - x[j]).length() - r[i] - r[j];
+                if gap >= far {
+                    continue;
+                }
+                let bonded = dry[i]
+                    && dry[j]
+                    && (gap <= 0.0
+                        || (gap < bond_reach && bonds.binary_search(&key(id[i], id[j])).is_ok()));
+                if gap < skin || bonded {
+                    want.push((i, j, bonded));
+                }
+            }
+        }
+        let large_pairs = want
+            .iter()
+            .filter(|e| r[e.0] > 1e-3 || r[e.1] > 1e-3)
+            .count();
+        assert!(
+            large_pairs > 50,
+            "the test needs pairs with large bubbles: {large_pairs}"
+        );
+        assert!(want.iter().any(|e| e.2), "and bonds");
+        assert_eq!(got.len(), want.len());
+        assert_eq!(got, want);
+        for i in 0..n {
+            assert_eq!(p.range(i).len(), want.iter().filter(|e| e.0 == i).count());
+            assert!(p.range(i).all(|k| p.row[k] as usize == i));
+        }
+        // Sparse ids (the sorted-list path of the id lookup) give the same rows.
+        let id2: Vec<u64> = id.iter().map(|&d| d * 1_000_003).collect();
+        let mut bonds2: Vec<(u64, u64)> = bonds
+            .iter()
+            .map(|&(a, b)| (a * 1_000_003, b * 1_000_003))
+            .collect();
+        bonds2.sort_unstable();
+        let mut p2 = Pairs::default();
+        build(
+            &mut p2, &grid, &x, &r, &dry, &id2, &bonds2, skin, bond_reach,
+        );
+        assert_eq!((&p2.start, &p2.j, &p2.bonded), (&p.start, &p.j, &p.bonded));
+    }
 }

@@ -1,7 +1,9 @@
 //! The bubbles' own neighbour grid, which follows them.
 //!
-//! Its cells are at least the longest contact reach (2 r_max plus the larger of the step's skin
-//! and the longest a bond stretches before it breaks); it covers the bubbles' bounding box with
+//! Its cells are at least the contact reach of the common bubbles (2 r_95, r_95 the radius 95 %
+//! of the bubbles do not exceed, plus the larger of the step's skin and the longest a bond
+//! stretches before it breaks; larger bubbles search more cells, `bubbles::contacts`), and at
+//! most 1.6 times that; it covers the bubbles' bounding box with
 //! a margin rather than the whole domain, with at most about 2^18 cells, because building it
 //! touches every cell. It is made again when a bubble leaves it or its cells are too small or
 //! needlessly large. The box it covers decides the bubbles' Z-order and so the order of every
@@ -38,7 +40,7 @@ pub fn must_rebuild(
         (Some(_), None) => false,
         (Some((g, cells)), Some((b_lo, b_hi))) => {
             g.cell < need
-                || (g.cell > 3.0 * need && cells >= 200_000)
+                || (g.cell > 1.6 * need && cells >= 4096)
                 || b_lo.cmplt(g.lo).any()
                 || b_hi.cmpgt(g.hi).any()
         }
@@ -61,6 +63,6 @@ pub fn new_box(bounds: Option<(DVec3, DVec3)>, domain: (DVec3, DVec3), need: f64
     GridBox {
         lo: g_lo,
         hi: g_hi,
-        cell: (1.5 * need).max(coarsest).max(1e-5),
+        cell: (1.15 * need).max(coarsest).max(1e-5),
     }
 }

@@ -208,7 +208,16 @@ impl Carbonation {
                 |(lo, hi), x| (lo.min(*x), hi.max(*x)),
             )
         });
-        let need = 2.0 * r_max + w.skin.max(w.bond_reach);
+        // Cells for the common bubbles: 95 % are no larger than r_95 (the larger ones search
+        // further, `contacts::build`), so one large bubble does not set the cell for all.
+        let r_95 = if n > 0 {
+            let mut radii: Vec<f64> = b.gas.par_iter().map(|&g| radius_of(g)).collect();
+            let k = (n * 95 / 100).min(n - 1);
+            *radii.select_nth_unstable_by(k, f64::total_cmp).1
+        } else {
+            0.0
+        };
+        let need = 2.0 * r_95 + w.skin;
         if w.grid.is_none() {
             if let Some(gb) = &st.grid_box {
                 w.grid = Some(gb.grid().map_err(|e| bubble_grid_error(gb, e))?);
