@@ -37,18 +37,22 @@ fn key(a: u64, b: u64) -> (u64, u64) {
     }
 }
 
-/// Builds the pairs whose gap |x_i - x_j| - r_i - r_j is below `skin`, and the bonded pairs
-/// whose gap is below `bond_reach`, from `grid` (built on `x`). A pair is bonded when both
-/// bubbles are dry and they touch now or were bonded before (`bonds`, sorted).
-///
-/// Only new contacts are searched in space: bonded partners are known by id, so a bond
-/// stretched beyond the skin is found from the bond list, and the cells need to fit the skin
-/// only. Nor need the cells fit the largest bubble (one large bubble would set the cell, and so
-/// the candidates, of all): bubbles of radius up to `r_cut = (cell - skin) / 2` are "small" and
-/// find each other in the 27 cells around them; a larger bubble searches as many cells as its
-/// reach r_i + r_max + skin takes, and gives its small partners their entry back. Rows list the
-/// spatial partners in grid order, then bonded partners beyond the skin by id, then the large
-/// partners by index: the same for any thread count.
+/// How far the pairs of a step reach.
+#[derive(Clone, Copy, Debug)]
+pub struct Reach<'a> {
+    /// How far each bubble can travel within the step [m]: a pair can close by
+    /// `travel[i] + travel[j] + margin`, its skin.
+    pub travel: &'a [f64],
+    pub margin: f64,
+    /// The longest a bond stretches before it breaks [m].
+    pub bond_reach: f64,
+    /// Bubbles with r <= r_cut that travel at most travel_cut are "small": the grid's cells
+    /// are at least 2 r_cut + 2 travel_cut + margin.
+    pub r_cut: f64,
+    pub travel_cut: f64,
+}
+
+/// `build_within` with one skin for all pairs, from a grid whose cells fit the largest bubble.
 #[allow(clippy::too_many_arguments)]
 pub fn build(
     out: &mut Pairs,
@@ -61,10 +65,47 @@ pub fn build(
     skin: f64,
     bond_reach: f64,
 ) {
+    let travel = vec![0.5 * skin; x.len()];
+    let reach = Reach {
+        travel: &travel,
+        margin: 0.0,
+        bond_reach,
+        r_cut: 0.5 * (grid.cell_size() - skin),
+        travel_cut: 0.5 * skin,
+    };
+    build_within(out, grid, x, r, dry, id, bonds, &reach);
+}
+
+/// Builds the pairs whose gap |x_i - x_j| - r_i - r_j is below their skin (how far the two can
+/// close within the step), and the bonded pairs whose gap is below `bond_reach`, from `grid`
+/// (built on `x`). A pair is bonded when both bubbles are dry and they touch now or were bonded
+/// before (`bonds`, sorted).
+///
+/// Only new contacts are searched in space: bonded partners are known by id, so a bond
+/// stretched beyond the skin is found from the bond list. Nor need the cells fit the largest or
+/// the fastest bubble (one such bubble would set the cell, and so the candidates, of all):
+/// "small" bubbles (`Reach`) find each other in the 27 cells around them; any other bubble
+/// searches as many cells as its reach r_i + r_max + travel_i + travel_max + margin takes, and
+/// gives its small partners their entry back. Each pair's skin is its own, so a fast bubble in
+/// a pouring stream does not give every bubble of a head fifty partners. Rows list the spatial
+/// partners in grid order, then bonded partners beyond the skin by id, then the other partners
+/// found by non-small bubbles by index: the same for any thread count.
+#[allow(clippy::too_many_arguments)]
+pub fn build_within(
+    out: &mut Pairs,
+    grid: &Grid,
+    x: &[DVec3],
+    r: &[f64],
+    dry: &[bool],
+    id: &[u64],
+    bonds: &[(u64, u64)],
+    reach: &Reach,
+) {
     let n = x.len();
-    let far = skin;
-    let r_cut = 0.5 * (grid.cell_size() - far);
+    let (travel, margin, bond_reach) = (reach.travel, reach.margin, reach.bond_reach);
+    let is_small = |i: usize| r[i] <= reach.r_cut && travel[i] <= reach.travel_cut;
     let r_max = r.iter().copied().fold(0.0, f64::max);
+    let t_max = travel.iter().copied().fold(0.0, f64::max);
     // Each bubble's bonded partners by index, in compressed rows (bond order): ids map to
     // indices through a table over the ids when they are dense (they are below the next id),
     // or a sorted list otherwise.
@@ -128,15 +169,16 @@ pub fn build(
             let mut back = Vec::new();
             for i in lo_i..hi_i {
                 let partners = &adj[adj_start[i] as usize..adj_start[i + 1] as usize];
-                let small = r[i] <= r_cut;
+                let small = is_small(i);
                 let mut visit = |j: usize| {
-                    if j == i || (small && r[j] > r_cut) {
+                    if j == i || (small && !is_small(j)) {
                         return;
                     }
                     let d = x[i] - x[j];
                     let touch = r[i] + r[j];
+                    let skin = travel[i] + travel[j] + margin;
                     // Beyond reach without the square root (most candidates).
-                    if d.length_squared() >= (touch + far) * (touch + far) {
+                    if d.length_squared() >= (touch + skin) * (touch + skin) {
                         return;
                     }
                     let gap = d.length() - touch;
@@ -146,14 +188,15 @@ pub fn build(
                     let bonded = dry[i] && dry[j] && (gap <= 0.0 || partners.contains(&(j as u32)));
                     js.push(j as u32);
                     bs.push(bonded);
-                    if !small && r[j] <= r_cut {
+                    if !small && is_small(j) {
                         back.push((j as u32, i as u32, bonded));
                     }
                 };
                 if small {
                     grid.for_each_candidate(x[i], &mut visit);
                 } else {
-                    grid.for_each_candidate_within(x[i], r[i] + r_max + far, &mut visit);
+                    let far = r[i] + r_max + travel[i] + t_max + margin;
+                    grid.for_each_candidate_within(x[i], far, &mut visit);
                 }
                 // Bonds stretched beyond the skin (each side adds its own: the same test).
                 if dry[i] {
@@ -163,6 +206,7 @@ pub fn build(
                             continue;
                         }
                         let gap = (x[i] - x[j]).length() - (r[i] + r[j]);
+                        let skin = travel[i] + travel[j] + margin;
                         if gap >= skin && gap < bond_reach {
                             js.push(j as u32);
                             bs.push(true);
@@ -322,5 +366,71 @@ mod tests {
             &mut p2, &grid, &x, &r, &dry, &id2, &bonds2, skin, bond_reach,
         );
         assert_eq!((&p2.start, &p2.j, &p2.bonded), (&p.start, &p.j, &p.bonded));
+    }
+
+    /// Per-pair skins: a few fast bubbles (beyond the cells' travel) and large ones; the rows
+    /// equal a search of all pairs with skin_ij = travel_i + travel_j + margin.
+    #[test]
+    fn rows_match_a_search_of_all_pairs_with_fast_bubbles() {
+        let n = 1200;
+        let mut x = Vec::new();
+        let mut r = Vec::new();
+        let mut travel = Vec::new();
+        for i in 0..n as u64 {
+            x.push(DVec3::new(
+                uniform(9, 1, i, 0, 0) * 0.025,
+                uniform(9, 1, i, 1, 0) * 0.025,
+                uniform(9, 1, i, 2, 0) * 0.025,
+            ));
+            let big = uniform(9, 2, i, 0, 0) < 0.03;
+            r.push(if big {
+                2.5e-3
+            } else {
+                0.4e-3 + 0.6e-3 * uniform(9, 3, i, 0, 0)
+            });
+            let fast = uniform(9, 4, i, 0, 0) < 0.04;
+            travel.push(if fast {
+                2e-3
+            } else {
+                0.1e-3 * uniform(9, 5, i, 0, 0)
+            });
+        }
+        let dry = vec![false; n];
+        let id: Vec<u64> = (0..n as u64).collect();
+        let (margin, r_cut, travel_cut) = (0.05e-3, 1e-3, 0.1e-3);
+        let cell = 2.0 * r_cut + 2.0 * travel_cut + margin;
+        let mut grid = Grid::new(DVec3::splat(-0.001), DVec3::splat(0.026), cell).unwrap();
+        grid.build(&x);
+        let reach = Reach {
+            travel: &travel,
+            margin,
+            bond_reach: 0.0,
+            r_cut,
+            travel_cut,
+        };
+        let mut p = Pairs::default();
+        build_within(&mut p, &grid, &x, &r, &dry, &id, &[], &reach);
+        let mut got: Vec<(usize, usize)> = (0..p.j.len())
+            .map(|k| (p.row[k] as usize, p.j[k] as usize))
+            .collect();
+        got.sort_unstable();
+        let mut want = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                let gap = (x[i] - x[j]).length() - r[i] - r[j];
+                if i != j && gap < travel[i] + travel[j] + margin {
+                    want.push((i, j));
+                }
+            }
+        }
+        let fast_pairs = want
+            .iter()
+            .filter(|e| travel[e.0] > travel_cut || travel[e.1] > travel_cut)
+            .count();
+        assert!(
+            fast_pairs > 30,
+            "the test needs pairs with fast bubbles: {fast_pairs}"
+        );
+        assert_eq!(got, want);
     }
 }

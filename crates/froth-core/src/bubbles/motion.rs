@@ -398,11 +398,26 @@ pub fn advance(
         dt,
         external,
         substep_cap,
+        None,
     )
 }
 
+/// How far from a wall a bubble of radius `r` moving at `v` may come to touch it within a step
+/// `dt`: its radius and the longest bond, twice what it travels at its present speed, and half
+/// a radius to spare.
+pub fn wall_reach(model: &Model, r: f64, v: DVec3, dt: f64) -> f64 {
+    let (_, kh) = model.stiffness(r);
+    let bond = if kh > 0.0 {
+        model.p.bond_strength / kh
+    } else {
+        0.0
+    };
+    1.5 * r + bond + 2.0 * v.length() * dt
+}
+
 /// Advances the bubbles over `dt`. `solids` (walls) may be absent; `external` adds forces [N]
-/// (tests push and pull foam with it).
+/// (tests push and pull foam with it); `near_wall` says which bubbles can reach a wall within
+/// the step (`wall_reach`; `None`: found here).
 ///
 /// Multi-rate: the bubbles split into the connected components of the pair graph; a
 /// component takes 1/25 of the shortest contact time of its members (on `ladder`, at most
@@ -423,6 +438,7 @@ pub fn advance_in(
     dt: f64,
     external: Option<&[DVec3]>,
     substep_cap: usize,
+    near_wall: Option<&[bool]>,
 ) -> Report {
     let n = b.len();
     let p = model.p;
@@ -433,19 +449,20 @@ pub fn advance_in(
         .map(|i| model.inertia(b.gas[i], env.immersion[i]))
         .collect_into_vec(&mut w.mass);
     let mass = &w.mass;
-    // Which bubbles can reach a wall within this step: their radius, the longest bond, twice
-    // what they travel at their present speed, and half a radius to spare.
-    match solids {
-        None => {
+    // Which bubbles can reach a wall within this step.
+    match (solids, near_wall) {
+        (None, _) => {
             w.near_wall.clear();
             w.near_wall.resize(n, false);
         }
-        Some(s) => (0..n)
+        (Some(_), Some(given)) => {
+            w.near_wall.clear();
+            w.near_wall.extend_from_slice(given);
+        }
+        (Some(s), None) => (0..n)
             .into_par_iter()
             .map(|i| {
-                let (_, kh) = model.stiffness(radius[i]);
-                let bond = if kh > 0.0 { strength / kh } else { 0.0 };
-                let reach = 1.5 * radius[i] + bond + 2.0 * b.v[i].length() * dt;
+                let reach = wall_reach(model, radius[i], b.v[i], dt);
                 let mut near = false;
                 s.surfaces_near(b.x[i], reach, |_, _, _, _| near = true);
                 near

@@ -75,9 +75,14 @@ struct Work {
     pairs: Pairs,
     /// Liquid neighbours of the gas consumers (sites, then bubbles).
     consumer_nb: NeighborList,
-    /// How far surfaces can close within the step, and the longest a bond stretches.
-    skin: f64,
+    /// How far each bubble can travel within the step (`contacts::Reach`), a margin on every
+    /// pair's skin, the longest a bond stretches, and the bounds of the "small" bubbles the
+    /// grid's cells fit.
+    travel: Vec<f64>,
+    margin: f64,
     bond_reach: f64,
+    r_cut: f64,
+    travel_cut: f64,
     /// Consumers (sites on their side of the wall, then bubbles): positions and sides.
     n_sites: usize,
     at: Vec<DVec3>,
@@ -87,6 +92,8 @@ struct Work {
     env: Surroundings,
     radius: Vec<f64>,
     impulse: Vec<DVec3>,
+    /// Bubbles that can reach a wall within the step (from the pairs stage, for the motion).
+    near_wall: Vec<bool>,
     events: Vec<Event>,
     spawn: Vec<Spawn>,
     motion: motion::MotionWork,
@@ -189,7 +196,6 @@ impl Carbonation {
         let b = &st.bubbles;
         let n = b.len();
         let r_max = reduce::max(n, 0.0, |i| radius_of(b.gas[i]));
-        let v_max = reduce::max(n, 0.0, |i| b.v[i].length());
         // The longest a bond stretches before it breaks: strength over the softest cohesion
         // stiffness (that of the smallest bubble).
         let r_min = -reduce::max(n, f64::NEG_INFINITY, |i| -radius_of(b.gas[i]));
@@ -200,7 +206,8 @@ impl Carbonation {
             0.0
         };
         let dt = env.dt;
-        w.skin = 2.0 * (v_max + env.params.gravity.length() * dt) * dt + 0.1 * r_max;
+        let g = env.params.gravity.length();
+        w.margin = 0.1 * r_max;
         w.bond_reach = bond_reach.min(2.0 * r_max);
         let bounds = (n > 0).then(|| {
             b.x.iter().fold(
@@ -208,16 +215,19 @@ impl Carbonation {
                 |(lo, hi), x| (lo.min(*x), hi.max(*x)),
             )
         });
-        // Cells for the common bubbles: 95 % are no larger than r_95 (the larger ones search
-        // further, `contacts::build`), so one large bubble does not set the cell for all.
-        let r_95 = if n > 0 {
-            let mut radii: Vec<f64> = b.gas.par_iter().map(|&g| radius_of(g)).collect();
-            let k = (n * 95 / 100).min(n - 1);
-            *radii.select_nth_unstable_by(k, f64::total_cmp).1
-        } else {
-            0.0
+        // Cells for the common bubbles: 95 % are no larger than r_95 and travel no further
+        // than t_95 within the step (the others search further, `contacts::build_within`), so
+        // one large or fast bubble does not set the cell for all.
+        let q95 = |mut v: Vec<f64>| -> f64 {
+            if v.is_empty() {
+                return 0.0;
+            }
+            let k = (v.len() * 95 / 100).min(v.len() - 1);
+            *v.select_nth_unstable_by(k, f64::total_cmp).1
         };
-        let need = 2.0 * r_95 + w.skin;
+        w.r_cut = q95(b.gas.par_iter().map(|&gas| radius_of(gas)).collect());
+        w.travel_cut = q95(b.v.par_iter().map(|v| travel(*v, g, dt)).collect());
+        let need = 2.0 * w.r_cut + 2.0 * w.travel_cut + w.margin;
         if w.grid.is_none() {
             if let Some(gb) = &st.grid_box {
                 w.grid = Some(gb.grid().map_err(|e| bubble_grid_error(gb, e))?);
@@ -407,7 +417,19 @@ impl Carbonation {
             return;
         }
         let grid = w.grid.as_ref().expect("built by the grid stage");
-        contacts::build(
+        let g = env.params.gravity.length();
+        let dt = env.dt;
+        b.v.par_iter()
+            .map(|v| travel(*v, g, dt))
+            .collect_into_vec(&mut w.travel);
+        let reach = contacts::Reach {
+            travel: &w.travel,
+            margin: w.margin,
+            bond_reach: w.bond_reach,
+            r_cut: w.r_cut,
+            travel_cut: w.travel_cut,
+        };
+        contacts::build_within(
             &mut w.pairs,
             grid,
             &b.x,
@@ -415,22 +437,35 @@ impl Carbonation {
             &b.dry,
             &b.id,
             &st.bonds,
-            w.skin,
-            w.bond_reach,
+            &reach,
         );
+        // One wall query a bubble: whether it can reach a wall within the step (`motion`'s
+        // reach), and whether a dry one touches a wall now (it bonds to it).
         let b = &mut st.bubbles;
-        let (x, dry, radius) = (&b.x, &b.dry, &w.radius);
+        let (x, v, dry, radius) = (&b.x, &b.v, &b.dry, &w.radius);
         let cohere = env.bubbles.wall_cohesion;
         let solids = env.solids;
-        b.wall_bond.par_iter_mut().enumerate().for_each(|(i, wb)| {
-            if !dry[i] || !cohere {
-                *wb = false;
-            } else if !*wb {
+        let model = env.model();
+        let dt = env.dt;
+        w.near_wall.clear();
+        w.near_wall.resize(b.wall_bond.len(), false);
+        b.wall_bond
+            .par_iter_mut()
+            .zip(w.near_wall.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (wb, near))| {
+                let reach = motion::wall_reach(&model, radius[i], v[i], dt);
                 let mut touching = false;
-                solids.surfaces_near(x[i], radius[i], |_, _, _, _| touching = true);
-                *wb = touching;
-            }
-        });
+                solids.surfaces_near(x[i], reach.max(radius[i]), |_, phi, _, _| {
+                    *near |= phi < reach;
+                    touching |= phi < radius[i];
+                });
+                if !dry[i] || !cohere {
+                    *wb = false;
+                } else if !*wb {
+                    *wb = touching;
+                }
+            });
     }
 
     /// Sub-stepped motion of the bubbles (eqs. (1)-(10)).
@@ -452,6 +487,7 @@ impl Carbonation {
             env.dt,
             None,
             10_000,
+            Some(&w.near_wall),
         );
         counters.bubble_substeps = rep.substeps;
         counters.bubble_substeps_total += rep.bubble_substeps;
@@ -532,6 +568,13 @@ impl Carbonation {
             st.next_id += 1;
         }
     }
+}
+
+/// How far a bubble moving at `v` can travel within a step `dt` (its speed, and what gravity's
+/// pull could add to it): a pair's skin is the sum of its two bubbles' travels and a margin.
+#[inline]
+fn travel(v: DVec3, g: f64, dt: f64) -> f64 {
+    (v.length() + g * dt) * dt
 }
 
 fn bubble_grid_error(gb: &GridBox, e: froth_nsearch::GridError) -> FrothError {
