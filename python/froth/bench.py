@@ -175,6 +175,49 @@ def _write_json(p: Path | None, obj) -> None:
         write_atomic(p, json.dumps(obj, indent=2).encode())
 
 
+def plot_scaling(results: list[dict], spans, path: Path) -> None:
+    """Cost per particle-step of both programs against the particle count (median and range of
+    the repeats), one panel per span: the scaling plot of docs/performance.md."""
+    import statistics
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(spans), figsize=(5.2 * len(spans), 4.0), squeeze=False)
+    for ax, (span, t) in zip(axes[0], spans):
+        key = "" if span == "short" else "flow_"
+        for prog, label, style in (("froth", "froth", "o-"), ("splishsplash", "SPlisHSPlasH", "s--")):
+            xs, med, lo, hi = [], [], [], []
+            for n in dict.fromkeys(r["target"] for r in results):
+                vals = [1e6 / r[f"{key}{prog}"]["particle_steps_per_s"] for r in results
+                        if r["target"] == n and f"{key}{prog}" in r]
+                if vals:
+                    xs.append(next(r for r in results if r["target"] == n)["froth"]["fluid_particles"])
+                    med.append(statistics.median(vals))
+                    lo.append(min(vals))
+                    hi.append(max(vals))
+            if xs:
+                ax.errorbar(xs, med, yerr=[[m - a for m, a in zip(med, lo)], [b - m for m, b in zip(med, hi)]],
+                            fmt=style, capsize=3, label=label)
+        ax.set_xscale("log")
+        ax.set_xlabel("fluid particles")
+        ax.set_ylabel("wall time per particle-step [us]")
+        ax.set_title(f"dam break, {t:g} s simulated ({span})")
+        ax.set_ylim(bottom=0)
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+    fig.tight_layout()
+    from froth.frames import write_atomic
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())
+
+
 def _print_table(results: list[dict], spans) -> None:
     """Per size and span: both programs' particle-steps/s and the ratio, median and spread."""
     import statistics
@@ -196,6 +239,7 @@ def _print_table(results: list[dict], spans) -> None:
 
 def main(args) -> int:
     target = _json_target(args.json)
+    _json_target(getattr(args, "plot", None))  # the same checks, before the hour of running
     if getattr(args, "bubbles", None):
         from froth.bench_bubbles import main as bubbles_main
 
@@ -238,5 +282,8 @@ def main(args) -> int:
                         print(f"froth: SPlisHSPlasH not run: {e}", file=sys.stderr)
             results.append(row)
     _print_table(results, spans)
+    plot = getattr(args, "plot", None)
+    if plot:
+        plot_scaling(results, spans, Path(plot))
     _write_json(target, {"sim_time": args.sim_time, "flow_time": flow, "threads": args.threads, "results": results})
     return 0

@@ -34,6 +34,9 @@ pub struct Liquid<'a> {
     /// count; ZERO: all).
     pub at: &'a [DVec3],
     pub side: &'a [DVec3],
+    /// The weights w_cb of `nb`'s entries (`weights`), 0 for a particle on the other side; once
+    /// computed, the stages that follow read them instead of evaluating the kernel again.
+    pub weights: Option<&'a [f64]>,
 }
 
 /// The liquid neighbours of the consumers at `at`, from the liquid's grid.
@@ -42,9 +45,43 @@ pub fn neighbours(out: &mut NeighborList, grid: &Grid, liquid_x: &[DVec3], at: &
 }
 
 impl Liquid<'_> {
+    /// The weight w_cb = V0 W(x_c - x_b) of every entry of `nb` (0 on the other side).
+    pub fn weights(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.resize(self.nb.total(), 0.0);
+        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(self.at.len());
+        let mut rest: &mut [f64] = out;
+        for c in 0..self.at.len() {
+            let (row, tail) = std::mem::take(&mut rest).split_at_mut(self.nb.of(c).len());
+            rows.push(row);
+            rest = tail;
+        }
+        rows.into_par_iter().enumerate().for_each(|(c, row)| {
+            let (x, sd) = (self.at[c], self.side[c]);
+            for (w, &b) in row.iter_mut().zip(self.nb.of(c)) {
+                let d = x - self.x[b as usize];
+                *w = if d.dot(sd) > 0.0 {
+                    0.0
+                } else {
+                    self.volume * self.kernel.w(d.length())
+                };
+            }
+        });
+    }
+
     /// Calls `f(b, w_cb)` for the liquid neighbours of consumer `c` on its side.
     #[inline]
     pub fn each(&self, c: usize, mut f: impl FnMut(usize, f64)) {
+        if let Some(ws) = self.weights {
+            let (lo, hi) = (self.nb.start[c] as usize, self.nb.start[c + 1] as usize);
+            for (&b, &w) in self.nb.index[lo..hi].iter().zip(&ws[lo..hi]) {
+                // A weight of 0 adds nothing anywhere it is used (sums, the largest weight).
+                if w != 0.0 {
+                    f(b as usize, w);
+                }
+            }
+            return;
+        }
         let (x, sd) = (self.at[c], self.side[c]);
         for &b in self.nb.of(c) {
             let b = b as usize;

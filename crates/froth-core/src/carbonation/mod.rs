@@ -73,8 +73,9 @@ struct Work {
     /// The grid of `CarbonationState::grid_box`.
     grid: Option<Grid>,
     pairs: Pairs,
-    /// Liquid neighbours of the gas consumers (sites, then bubbles).
+    /// Liquid neighbours of the gas consumers (sites, then bubbles), and their kernel weights.
     consumer_nb: NeighborList,
+    consumer_w: Vec<f64>,
     /// How far each bubble can travel within the step (`contacts::Reach`), a margin on every
     /// pair's skin, the longest a bond stretches, and the bounds of the "small" bubbles the
     /// grid's cells fit.
@@ -139,6 +140,7 @@ fn consumers<'a>(w: &'a Work, x: &'a [DVec3], env: &'a Env) -> transfer::Liquid<
         nb: &w.consumer_nb,
         at: &w.at,
         side: &w.side,
+        weights: (w.consumer_w.len() == w.consumer_nb.total()).then_some(&w.consumer_w[..]),
     }
 }
 
@@ -289,6 +291,10 @@ impl Carbonation {
             &w.at,
             env.res.support(),
         );
+        w.consumer_w.clear();
+        let mut weights = std::mem::take(&mut w.consumer_w);
+        consumers(w, &lp.x, env).weights(&mut weights);
+        w.consumer_w = weights;
         w.samples = transfer::sample(&consumers(w, &lp.x, env), &lp.gas, &lp.v);
         let samples = &w.samples[w.n_sites..];
         // Liquid fraction of the part of the kernel not inside a solid (psi: the solids'

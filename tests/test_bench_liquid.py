@@ -1,0 +1,30 @@
+"""`froth bench --sizes`: the short run and the flow run, the table and the scaling plot."""
+
+import json
+
+from froth.cli import main as froth_main
+
+
+def test_liquid_bench_runs_the_flow_and_draws_the_scaling_plot(tmp_path, capsys):
+    out, png = tmp_path / "b.json", tmp_path / "scaling.png"
+    rc = froth_main(["bench", "--sizes", "1000", "--sim-time", "0.01", "--flow-time", "0.05", "--no-peer",
+                     "--json", str(out), "--plot", str(png)])
+    assert rc == 0
+    res = json.loads(out.read_text())
+    assert res["flow_time"] == 0.05
+    (row,) = res["results"]
+    short, flow = row["froth"], row["flow_froth"]
+    assert abs(short["sim_time"] - 0.01) < 1e-9 and abs(flow["sim_time"] - 0.05) < 1e-9
+    # The flow run takes more steps than the short one (the same step rule over five times the time).
+    assert flow["steps"] > short["steps"] >= 1
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = capsys.readouterr().out
+    assert "| 1,000 | short 0.01 s |" in text and "| 1,000 | flow 0.05 s |" in text
+
+
+def test_flow_time_zero_runs_the_short_run_only(tmp_path):
+    out = tmp_path / "b.json"
+    assert froth_main(["bench", "--sizes", "1000", "--sim-time", "0.01", "--flow-time", "0", "--no-peer",
+                       "--json", str(out)]) == 0
+    (row,) = json.loads(out.read_text())["results"]
+    assert "flow_froth" not in row
