@@ -202,6 +202,9 @@ def plot_scaling(results: list[dict], spans, path: Path) -> None:
                 ax.errorbar(xs, med, yerr=[[m - a for m, a in zip(med, lo)], [b - m for m, b in zip(med, hi)]],
                             fmt=style, capsize=3, label=label)
         ax.set_xscale("log")
+        counts = sorted({r["froth"]["fluid_particles"] for r in results})
+        ax.set_xticks(counts, [f"{c / 1000:.0f}k" for c in counts])
+        ax.minorticks_off()
         ax.set_xlabel("fluid particles")
         ax.set_ylabel("wall time per particle-step [us]")
         ax.set_title(f"dam break, {t:g} s simulated ({span})")
