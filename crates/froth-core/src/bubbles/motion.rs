@@ -321,6 +321,9 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
                     }
                 }
             }
+            // A wall bond holds only while a wall is within its reach (a bubble carried out of
+            // reach has lost it).
+            let mut holds = false;
             if let (Some(s), true) = (ctx.solids, near_wall[i]) {
                 let bonded = *wb && dry[i];
                 let [kc, kh, cc, ch] = wall_springs[i];
@@ -330,7 +333,6 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
                     } else {
                         0.0
                     };
-                let mut holds = false;
                 s.surfaces_near(xi, reach, |_, phi, nrm, vw| {
                     let vn_rel = (vi - vw).dot(nrm);
                     let Normal { force, bond_holds } =
@@ -341,9 +343,9 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
                     }
                     holds |= bond_holds;
                 });
-                if end && bonded {
-                    *wb = holds;
-                }
+            }
+            if end && *wb && dry[i] {
+                *wb = holds;
             }
             let mut vv = vi;
             if end {
@@ -878,5 +880,62 @@ mod tests {
             "momentum {px0} -> {px}"
         );
         assert!(b.v[1].x > b.v[0].x, "the pair separates");
+    }
+
+    /// A dry bubble bonded to a wall that is out of the wall's reach loses the bond (before the
+    /// fused pass, the flag of a bubble with no wall near was left as it was, so a bubble carried
+    /// away by its neighbours came back still bonded).
+    #[test]
+    fn a_wall_bond_is_lost_out_of_reach_of_the_wall() {
+        use crate::resolution::Resolution;
+        use crate::solids::Shape;
+        use crate::solids::SolidParams;
+        let res = Resolution::new(crate::kernel::KernelKind::CubicSpline, 0.003, 4.0);
+        let tank = SolidParams {
+            name: "tank".into(),
+            shape: Shape::Container {
+                min: DVec3::ZERO,
+                max: DVec3::splat(0.1),
+                wall: 0.01,
+                open_top: true,
+            },
+            position: DVec3::ZERO,
+            rotation: glam::DQuat::IDENTITY,
+            motion: None,
+            no_slip: false,
+        };
+        let solids = Solids::new(&[tank], &res, 0.0).unwrap();
+        let p = BubbleParams::default();
+        let model = Model::new(&p, DVec3::ZERO, 1000.0);
+        let r = 1e-3;
+        for (x, near, kept) in [(0.05, false, false), (1.0005 * r, true, true)] {
+            let mut b = BubbleParticles::default();
+            b.push(super::super::Bubble {
+                x: DVec3::new(x, 0.05, 0.05),
+                gas: volume_of(r),
+                dry: true,
+                wall_bond: true,
+                ..Default::default()
+            });
+            let mut pairs = Pairs {
+                start: vec![0, 0],
+                ..Default::default()
+            };
+            let env = Surroundings::uniform(1, 0.0);
+            advance_in(
+                &mut MotionWork::default(),
+                &mut b,
+                &[r],
+                &mut pairs,
+                Some(&solids),
+                &env,
+                &model,
+                1e-4,
+                None,
+                100,
+                Some(&[near]),
+            );
+            assert_eq!(b.wall_bond[0], kept, "bubble at x = {x}");
+        }
     }
 }
