@@ -58,29 +58,25 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 PY="$VENV/bin/python"
 
-have_version="$("$PY" - <<'EOF' 2>/dev/null || true
+# pin SPEC DIST VERSION [NEEDS]: pip-install SPEC==VERSION unless distribution DIST is at
+# VERSION already (and every distribution in NEEDS is present).
+pin() {
+    local spec="$1" dist="$2" want="$3" needs="${4:-}" have
+    have="$("$PY" -c "
 from importlib.metadata import version
-print(version("pysplishsplash"))
-EOF
-)"
-if [ "$have_version" = "$PEER_VERSION" ]; then
-    log "pysplishsplash $PEER_VERSION already installed in $VENV"
-else
-    log "pip install pysplishsplash==$PEER_VERSION into $VENV (had: ${have_version:-none})"
-    "$PY" -m pip install --disable-pip-version-check "pysplishsplash==$PEER_VERSION"
-fi
-have_lammps="$("$PY" - <<'EOF' 2>/dev/null || true
-from importlib.metadata import version
-version("mpich")  # the [mpi] extra; without it liblammps.so cannot load
-print(version("lammps"))
-EOF
-)"
-if [ "$have_lammps" = "$LAMMPS_VERSION" ]; then
-    log "lammps[mpi] $LAMMPS_VERSION already installed in $VENV"
-else
-    log "pip install lammps[mpi]==$LAMMPS_VERSION into $VENV (had: ${have_lammps:-none})"
-    "$PY" -m pip install --disable-pip-version-check "lammps[mpi]==$LAMMPS_VERSION"
-fi
+for d in '$needs'.split():
+    version(d)
+print(version('$dist'))" 2>/dev/null || true)"
+    if [ "$have" = "$want" ]; then
+        log "$spec $want already installed in $VENV"
+    else
+        log "pip install $spec==$want into $VENV (had: ${have:-none})"
+        "$PY" -m pip install --disable-pip-version-check "$spec==$want"
+    fi
+}
+pin pysplishsplash pysplishsplash "$PEER_VERSION"
+# lammps needs the [mpi] extra (mpich): without it liblammps.so cannot load.
+pin "lammps[mpi]" lammps "$LAMMPS_VERSION" mpich
 if ! "$PY" -c "import numpy" >/dev/null 2>&1; then
     "$PY" -m pip install --disable-pip-version-check numpy
 fi

@@ -56,3 +56,30 @@ def test_the_box_puts_every_bubble_in_its_own_place_inside_the_tank(n):
     if d is not None:
         np.fill_diagonal(d, 1.0)
         assert d.min() >= 2 * bb.R_RAFT * 0.998
+
+
+def test_bubble_law_is_the_engine_s_contact_law():
+    # What the DEM peer is given, against eqs. (1)-(3) with the box's parameters worked by hand:
+    # inertia V (rho_gas + phi rho_liq + C_m rho_air) in the air, the stiffness floor
+    # rho_liq g (4/3) pi r^2 / overlap_limit, C = 2 zeta sqrt(k m/2), t = pi sqrt(m/2/k) / sqrt(1 - zeta^2).
+    import math
+
+    world, _ = bb.build(600, 1)
+    r = 1e-3
+    law = world.bubble_law(r, 0.0)
+    v = 4 / 3 * math.pi * r**3
+    rho_l, rho_g, rho_a, phi, cm, e, g = 1010.0, 1.84, 1.2, 0.05, 0.5, 0.25, 9.81
+    m = v * (rho_g + phi * rho_l + cm * rho_a)
+    k = max(0.01, rho_l * g * 4 / 3 * math.pi * r**2 / 0.05)
+    zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
+    assert law["inertia"] == pytest.approx(m, rel=1e-12)
+    assert law["buoyancy"] == pytest.approx(v * (rho_a - rho_g - phi * rho_l) * g, rel=1e-12)
+    assert law["stiffness"] == pytest.approx(k, rel=1e-12)
+    assert law["damping"] == pytest.approx(2 * zeta * math.sqrt(k * m / 2), rel=1e-12)
+    assert law["contact_time"] == pytest.approx(math.pi * math.sqrt(m / 2 / k) / math.sqrt(1 - zeta**2), rel=1e-12)
+    # In the liquid the added mass is the liquid's and buoyancy lifts.
+    wet = world.bubble_law(r, 1.0)
+    assert wet["inertia"] == pytest.approx(v * (rho_g + cm * rho_l), rel=1e-12)
+    assert wet["buoyancy"] == pytest.approx(v * (rho_l - rho_g) * g, rel=1e-12)
+    with pytest.raises(ValueError, match="immersion 2"):
+        world.bubble_law(r, 2.0)

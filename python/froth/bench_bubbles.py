@@ -196,37 +196,19 @@ def run_froth(n: int, steps: int, warmup: int, threads: int) -> tuple[dict, obje
 
 
 def raft_spheres(world) -> dict:
-    """The dry bubbles of `world` as LAMMPS spheres: positions, radii, inertia (gas, films'
-    liquid and the air's added mass, `bubbles::motion`), buoyancy, the pair law of two
-    mean raft bubbles, and froth's sub-step for them."""
+    """The dry bubbles of `world` as LAMMPS spheres: positions, radii and inertia, their mean
+    buoyancy less weight, and the pair law of two mean raft bubbles, all from the engine's own
+    bubble law (`World.bubble_law`, in the air: immersion 0). Inertia and buoyancy scale
+    with a bubble's volume."""
     dry = np.array(world.bubble_dry(), dtype=bool)
     x = world.bubble_positions()[dry]
     r = world.bubble_radii()[dry]
-    toml = world.scene_toml
-    import tomllib
-
-    sc = tomllib.loads(toml)
-    bp = sc.get("bubbles", {})
-    rho_l = float(sc["liquid"]["rest_density"])
-    rho_g = float(bp.get("gas_density", 1.84))
-    rho_a = float(bp.get("air_density", 1.2))
-    phi = float(bp.get("foam_liquid_fraction", 0.05))
-    cm = float(bp.get("added_mass", 0.5))
-    e = float(bp.get("restitution", 0.25))
-    k_set = float(bp.get("collision_stiffness", 0.01))
-    limit = float(bp.get("overlap_limit", 0.05))
-    g = 9.81
-    vol = 4.0 / 3.0 * math.pi * r**3
-    mass = vol * (rho_g + phi * rho_l + cm * rho_a)  # immersion 0: dry foam
-    buoy = vol * (rho_a - rho_g - phi * rho_l) * g  # upward if positive (it is negative: films weigh)
     r_mean = float(r.mean()) if len(r) else R_RAFT
-    k = max(k_set, rho_l * g * 4.0 / 3.0 * math.pi * r_mean**2 / limit) if limit > 0 else k_set
-    m_mean = float(mass.mean()) if len(mass) else 1.0
-    zeta = -math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
-    c = 2 * zeta * math.sqrt(k * m_mean / 2)
-    t_contact = math.pi * math.sqrt(m_mean / 2 / k) / math.sqrt(1 - zeta**2)
-    return {"x": x, "radius": r, "mass": mass, "force": np.array([0.0, 0.0, float(buoy.mean()) if len(r) else 0.0]),
-            "stiffness": k, "damping": c, "contact_time": t_contact}
+    law = world.bubble_law(r_mean, 0.0)
+    scale = (r / r_mean) ** 3
+    return {"x": x, "radius": r, "mass": law["inertia"] * scale,
+            "force": np.array([0.0, 0.0, law["buoyancy"] * float(scale.mean()) if len(r) else 0.0]),
+            "stiffness": law["stiffness"], "damping": law["damping"], "contact_time": law["contact_time"]}
 
 
 def run_peer(world, box: dict, steps: int, threads: int, dt: float) -> dict:

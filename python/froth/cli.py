@@ -342,7 +342,7 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args) -> int:
     """`froth run`, or `froth run --resume RUN_DIR`."""
     from froth.run import resume, run
-    from froth.scenes_index import UnknownSceneError
+    from froth.scenes_index import scene_path
 
     if args.resume is not None:
         clash = [o for o, v in (("SCENE", args.scene), ("--out", args.out), ("--set", args.sets), ("--preview", args.preview),
@@ -354,14 +354,15 @@ def _run(args) -> int:
     elif args.scene is None:
         print("froth: run: give a SCENE (a shipped name or a scene file), or --resume RUN_DIR", file=sys.stderr)
         return EXIT_SCENE
+    # The scene is found before the run starts: a name that is neither a file nor a shipped scene
+    # is bad input (exit 2), not one of the run's failed writes handled below.
+    scene = scene_path(args.scene) if args.resume is None else None
     try:
         if args.resume is not None:
             res = resume(args.resume, threads=args.threads, progress=not args.quiet)
         else:
-            res = run(args.scene, out=args.out, preview=args.preview, until=args.until, threads=args.threads,
+            res = run(scene, out=args.out, preview=args.preview, until=args.until, threads=args.threads,
                       seed=args.seed, sets=args.sets, progress=not args.quiet)
-    except UnknownSceneError:
-        raise  # a scene that is not there is bad input (exit 2), not a failed write
     except (OSError, KeyboardInterrupt) as e:
         print(f"froth: {_os_message(e)}" if isinstance(e, OSError) else "froth: interrupted", file=sys.stderr)
         # The run loop kept only whole frames and says what it removed.

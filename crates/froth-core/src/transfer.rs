@@ -22,74 +22,65 @@ use froth_nsearch::{Grid, NeighborList};
 use glam::DVec3;
 use rayon::prelude::*;
 
-/// The liquid a consumer draws from, and the consumers' liquid neighbours.
+/// The liquid a consumer draws from: the consumers' liquid neighbours and their weights.
 pub struct Liquid<'a> {
-    pub kernel: &'a Kernel,
-    pub x: &'a [DVec3],
     pub volume: f64,
     pub saturation: f64,
-    /// Liquid particles within the kernel support of each consumer (built by `neighbours`).
+    /// Liquid particles within the kernel support of each consumer, and the weight
+    /// w_cb = V0 W(x_c - x_b) of each entry, 0 for a particle on the far side of the consumer's
+    /// wall (both built by `neighbours`, read by every stage that follows).
     pub nb: &'a NeighborList,
-    /// Consumer positions and sides (`side[c]`: only particles b with (x_b - x_c) . side >= 0
-    /// count; ZERO: all).
-    pub at: &'a [DVec3],
-    pub side: &'a [DVec3],
-    /// The weights w_cb of `nb`'s entries (`weights`), 0 for a particle on the other side; once
-    /// computed, the stages that follow read them instead of evaluating the kernel again.
-    pub weights: Option<&'a [f64]>,
+    pub weights: &'a [f64],
 }
 
-/// The liquid neighbours of the consumers at `at`, from the liquid's grid.
-pub fn neighbours(out: &mut NeighborList, grid: &Grid, liquid_x: &[DVec3], at: &[DVec3], h: f64) {
-    out.build(at, grid, liquid_x, h, false);
+/// The liquid neighbours of the consumers at `at` (from the liquid's grid over `liquid_x`,
+/// within the kernel's support) and their weights. `side[c]`: only particles b with
+/// (x_b - x_c) . side >= 0 count (ZERO: all); the others get weight 0.
+#[allow(clippy::too_many_arguments)]
+pub fn neighbours(
+    nb: &mut NeighborList,
+    weights: &mut Vec<f64>,
+    grid: &Grid,
+    liquid_x: &[DVec3],
+    at: &[DVec3],
+    side: &[DVec3],
+    kernel: &Kernel,
+    volume: f64,
+) {
+    nb.build(at, grid, liquid_x, kernel.support(), false);
+    weights.clear();
+    weights.resize(nb.total(), 0.0);
+    let mut rows: Vec<&mut [f64]> = Vec::with_capacity(at.len());
+    let mut rest: &mut [f64] = weights;
+    for c in 0..at.len() {
+        let (row, tail) = std::mem::take(&mut rest).split_at_mut(nb.of(c).len());
+        rows.push(row);
+        rest = tail;
+    }
+    let nb: &NeighborList = nb;
+    rows.into_par_iter().enumerate().for_each(|(c, row)| {
+        for (w, &b) in row.iter_mut().zip(nb.of(c)) {
+            let d = at[c] - liquid_x[b as usize];
+            *w = if d.dot(side[c]) > 0.0 {
+                0.0
+            } else {
+                volume * kernel.w(d.length())
+            };
+        }
+    });
 }
 
 impl Liquid<'_> {
-    /// The weight w_cb = V0 W(x_c - x_b) of every entry of `nb` (0 on the other side).
-    pub fn weights(&self, out: &mut Vec<f64>) {
-        out.clear();
-        out.resize(self.nb.total(), 0.0);
-        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(self.at.len());
-        let mut rest: &mut [f64] = out;
-        for c in 0..self.at.len() {
-            let (row, tail) = std::mem::take(&mut rest).split_at_mut(self.nb.of(c).len());
-            rows.push(row);
-            rest = tail;
-        }
-        rows.into_par_iter().enumerate().for_each(|(c, row)| {
-            let (x, sd) = (self.at[c], self.side[c]);
-            for (w, &b) in row.iter_mut().zip(self.nb.of(c)) {
-                let d = x - self.x[b as usize];
-                *w = if d.dot(sd) > 0.0 {
-                    0.0
-                } else {
-                    self.volume * self.kernel.w(d.length())
-                };
-            }
-        });
-    }
-
     /// Calls `f(b, w_cb)` for the liquid neighbours of consumer `c` on its side.
     #[inline]
     pub fn each(&self, c: usize, mut f: impl FnMut(usize, f64)) {
-        if let Some(ws) = self.weights {
-            let (lo, hi) = (self.nb.start[c] as usize, self.nb.start[c + 1] as usize);
-            for (&b, &w) in self.nb.index[lo..hi].iter().zip(&ws[lo..hi]) {
-                // A weight of 0 adds nothing anywhere it is used (sums, the largest weight).
-                if w != 0.0 {
-                    f(b as usize, w);
-                }
+        let (lo, hi) = (self.nb.start[c] as usize, self.nb.start[c + 1] as usize);
+        for (&b, &w) in self.nb.index[lo..hi].iter().zip(&self.weights[lo..hi]) {
+            // A weight of 0 (the far side of a wall, the kernel's edge) adds nothing anywhere
+            // it is used: sums, the largest weight.
+            if w != 0.0 {
+                f(b as usize, w);
             }
-            return;
-        }
-        let (x, sd) = (self.at[c], self.side[c]);
-        for &b in self.nb.of(c) {
-            let b = b as usize;
-            let d = x - self.x[b];
-            if d.dot(sd) > 0.0 {
-                continue;
-            }
-            f(b, self.volume * self.kernel.w(d.length()));
         }
     }
 }
@@ -107,7 +98,7 @@ pub struct Sample {
 
 /// Samples the liquid at every consumer.
 pub fn sample(l: &Liquid, gas: &[f64], v: &[DVec3]) -> Vec<Sample> {
-    (0..l.at.len())
+    (0..l.nb.len())
         .into_par_iter()
         .map(|c| {
             let (mut sw, mut se, mut sv) = (0.0, 0.0, DVec3::ZERO);
@@ -135,7 +126,7 @@ pub fn take(l: &Liquid, gas: &mut [f64], want: &[f64]) -> Vec<f64> {
     let v0 = l.volume;
     let sat = l.saturation;
     let excess = |g: f64| (g - sat).max(0.0) * v0;
-    let nc = l.at.len();
+    let nc = l.nb.len();
     // 1. shares
     let share: Vec<f64> = {
         let g: &[f64] = gas;

@@ -218,30 +218,22 @@ impl Grid {
     /// Calls `f(j)` for every particle `j` of the last build that lies in the 27 cells around `x`.
     /// Candidates only: the caller tests the distance. Cells are visited in a fixed order.
     #[inline]
-    pub fn for_each_candidate(&self, x: DVec3, mut f: impl FnMut(usize)) {
-        let c = self.cell_coords(x);
-        let lo = |v: usize| v.saturating_sub(1);
-        let hi = |v: usize, n: usize| (v + 1).min(n - 1);
-        for iz in lo(c[2])..=hi(c[2], self.dims[2]) {
-            for iy in lo(c[1])..=hi(c[1], self.dims[1]) {
-                let row = self.dims[0] * (iy + self.dims[1] * iz);
-                for ix in lo(c[0])..=hi(c[0], self.dims[0]) {
-                    let r = self.rank_of_cell[row + ix] as usize;
-                    let (a, b) = (self.cell_start[r], self.cell_start[r + 1]);
-                    for k in a..b {
-                        f(self.order[k as usize] as usize);
-                    }
-                }
-            }
-        }
+    pub fn for_each_candidate(&self, x: DVec3, f: impl FnMut(usize)) {
+        self.for_each_in_cells(x, 1, f);
     }
 
     /// Like `for_each_candidate`, for a reach that may exceed the cell size: every particle in
     /// the cells within `reach` of `x`'s cell, in a fixed order.
     #[inline]
-    pub fn for_each_candidate_within(&self, x: DVec3, reach: f64, mut f: impl FnMut(usize)) {
-        let c = self.cell_coords(x);
+    pub fn for_each_candidate_within(&self, x: DVec3, reach: f64, f: impl FnMut(usize)) {
         let k = ((reach * self.inv_cell_size).ceil() as usize).max(1);
+        self.for_each_in_cells(x, k, f);
+    }
+
+    /// Every particle in the cells up to `k` cells from `x`'s cell along each axis.
+    #[inline]
+    fn for_each_in_cells(&self, x: DVec3, k: usize, mut f: impl FnMut(usize)) {
+        let c = self.cell_coords(x);
         let lo = |v: usize| v.saturating_sub(k);
         let hi = |v: usize, n: usize| (v + k).min(n - 1);
         for iz in lo(c[2])..=hi(c[2], self.dims[2]) {

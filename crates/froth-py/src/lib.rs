@@ -651,6 +651,42 @@ impl World {
     fn bubble_substeps(&self) -> usize {
         self.inner.counters().bubble_substeps
     }
+    /// The bubble law of this scene for a bubble of `radius` [m] at `immersion` (1: in the
+    /// liquid, 0: in the air): its inertia [kg] and buoyancy less weight [N, upward], and for
+    /// a pair of two such bubbles the collision stiffness [N/m], damping [kg/s] and contact
+    /// time [s] (what the DEM peer of `froth bench --bubbles` is given).
+    fn bubble_law(
+        &self,
+        radius: f64,
+        immersion: f64,
+    ) -> PyResult<std::collections::BTreeMap<&'static str, f64>> {
+        use froth_core::bubbles::{collision, motion::Model, volume_of};
+        let p = self.inner.params();
+        let bp = p
+            .bubbles
+            .as_ref()
+            .ok_or_else(|| PyValueError::new_err("bubble_law: this scene has no [bubbles]"))?;
+        if !(radius > 0.0 && radius.is_finite()) || !(0.0..=1.0).contains(&immersion) {
+            return Err(PyValueError::new_err(format!(
+                "bubble_law: radius {radius} m and immersion {immersion}; allowed a radius > 0 and an immersion in [0, 1]"
+            )));
+        }
+        let model = Model::new(bp, p.gravity, p.liquid.rest_density);
+        let v = volume_of(radius);
+        let m = model.inertia(v, immersion);
+        let pair = collision::pair_mass(m, m);
+        let [k, _, c, _] = model.springs(radius, pair);
+        let up = -p.gravity.normalize_or_zero();
+        Ok([
+            ("inertia", m),
+            ("buoyancy", model.buoyancy(v, immersion).dot(up)),
+            ("stiffness", k),
+            ("damping", c),
+            ("contact_time", model.contact_time(m, radius)),
+        ]
+        .into_iter()
+        .collect())
+    }
     /// Bubble sub-steps summed over bubbles and steps since the start.
     #[getter]
     fn bubble_substeps_total(&self) -> u64 {

@@ -273,6 +273,32 @@ mod tests {
     use super::*;
     use crate::random::uniform;
 
+    /// `n` bubbles at random in a cube of `side` (stream `seed`): 3 % large, of radius
+    /// `large(u)` for a uniform u, the rest 0.4-1 mm.
+    fn scatter(
+        seed: u64,
+        n: usize,
+        side: f64,
+        large: impl Fn(f64) -> f64,
+    ) -> (Vec<DVec3>, Vec<f64>) {
+        (0..n as u64)
+            .map(|i| {
+                let x = DVec3::new(
+                    uniform(seed, 1, i, 0, 0),
+                    uniform(seed, 1, i, 1, 0),
+                    uniform(seed, 1, i, 2, 0),
+                ) * side;
+                let u = uniform(seed, 3, i, 0, 0);
+                let r = if uniform(seed, 2, i, 0, 0) < 0.03 {
+                    large(u)
+                } else {
+                    0.4e-3 + 0.6e-3 * u
+                };
+                (x, r)
+            })
+            .unzip()
+    }
+
     /// The rows equal a brute-force search over all pairs, with a few bubbles far larger than
     /// the grid's cells are made for (they search further and give their small partners their
     /// entry), and bonds both kept and new: every pair within reach in both rows, with the
@@ -280,22 +306,8 @@ mod tests {
     #[test]
     fn rows_match_a_search_of_all_pairs_with_large_bubbles_beyond_the_cell() {
         let n = 1500;
-        let mut x = Vec::new();
-        let mut r = Vec::new();
-        for i in 0..n as u64 {
-            x.push(DVec3::new(
-                uniform(7, 1, i, 0, 0) * 0.03,
-                uniform(7, 1, i, 1, 0) * 0.03,
-                uniform(7, 1, i, 2, 0) * 0.03,
-            ));
-            // 3 % large bubbles (2-4 mm), the rest 0.4-1 mm.
-            let big = uniform(7, 2, i, 0, 0) < 0.03;
-            r.push(if big {
-                2e-3 + 2e-3 * uniform(7, 3, i, 0, 0)
-            } else {
-                0.4e-3 + 0.6e-3 * uniform(7, 3, i, 0, 0)
-            });
-        }
+        // 3 % large bubbles (2-4 mm).
+        let (x, r) = scatter(7, n, 0.03, |u| 2e-3 + 2e-3 * u);
         let dry: Vec<bool> = (0..n).map(|i| i % 3 != 0).collect();
         let id: Vec<u64> = (0..n as u64).map(|i| 1000 + 7 * i).collect();
         let (skin, bond_reach) = (0.2e-3f64, 0.5e-3f64);
@@ -373,28 +385,17 @@ mod tests {
     #[test]
     fn rows_match_a_search_of_all_pairs_with_fast_bubbles() {
         let n = 1200;
-        let mut x = Vec::new();
-        let mut r = Vec::new();
-        let mut travel = Vec::new();
-        for i in 0..n as u64 {
-            x.push(DVec3::new(
-                uniform(9, 1, i, 0, 0) * 0.025,
-                uniform(9, 1, i, 1, 0) * 0.025,
-                uniform(9, 1, i, 2, 0) * 0.025,
-            ));
-            let big = uniform(9, 2, i, 0, 0) < 0.03;
-            r.push(if big {
-                2.5e-3
-            } else {
-                0.4e-3 + 0.6e-3 * uniform(9, 3, i, 0, 0)
-            });
-            let fast = uniform(9, 4, i, 0, 0) < 0.04;
-            travel.push(if fast {
-                2e-3
-            } else {
-                0.1e-3 * uniform(9, 5, i, 0, 0)
-            });
-        }
+        let (x, r) = scatter(9, n, 0.025, |_| 2.5e-3);
+        // 4 % fast bubbles.
+        let travel: Vec<f64> = (0..n as u64)
+            .map(|i| {
+                if uniform(9, 4, i, 0, 0) < 0.04 {
+                    2e-3
+                } else {
+                    0.1e-3 * uniform(9, 5, i, 0, 0)
+                }
+            })
+            .collect();
         let dry = vec![false; n];
         let id: Vec<u64> = (0..n as u64).collect();
         let (margin, r_cut, travel_cut) = (0.05e-3, 1e-3, 0.1e-3);

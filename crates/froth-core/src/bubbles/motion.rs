@@ -110,6 +110,18 @@ impl<'a> Model<'a> {
             self.p.cohesion_stiffness.max(floor),
         )
     }
+    /// Collision and cohesion stiffness, collision and cohesion damping of a contact whose
+    /// smaller radius is `r` and whose effective mass is `m` (a pair's, or a bubble's own
+    /// against a wall).
+    pub fn springs(&self, r: f64, m: f64) -> [f64; 4] {
+        let (kc, kh) = self.stiffness(r);
+        [
+            kc,
+            kh,
+            collision::damping(kc, m, self.zeta),
+            collision::damping(kh, m, self.zeta),
+        ]
+    }
     fn liquid(&self) -> Fluid {
         Fluid {
             density: self.liquid_density,
@@ -233,10 +245,16 @@ pub struct MotionWork {
     coupled: Vec<bool>,
     near_wall: Vec<bool>,
     springs: Vec<[f64; 4]>,
-    wall_springs: Vec<[f64; 4]>,
     parent: Vec<u32>,
     local: Vec<u32>,
     groups: Vec<Group>,
+}
+
+/// dst[k] = src[idx[k]]: a group's members' values, in the group's order.
+fn gather<T: Copy + Send + Sync>(idx: &[u32], src: &[T], dst: &mut Vec<T>) {
+    idx.par_iter()
+        .map(|&i| src[i as usize])
+        .collect_into_vec(dst);
 }
 
 fn find(parent: &mut [u32], mut i: u32) -> u32 {
@@ -443,9 +461,7 @@ pub fn advance_in(
     near_wall: Option<&[bool]>,
 ) -> Report {
     let n = b.len();
-    let p = model.p;
-    let strength = p.bond_strength;
-    let zeta = model.zeta;
+    let strength = model.p.bond_strength;
     (0..n)
         .into_par_iter()
         .map(|i| model.inertia(b.gas[i], env.immersion[i]))
@@ -471,29 +487,16 @@ pub fn advance_in(
             })
             .collect_into_vec(&mut w.near_wall),
     }
-    let spring = |r: f64, m: f64| -> [f64; 4] {
-        let (kc, kh) = model.stiffness(r);
-        [
-            kc,
-            kh,
-            collision::damping(kc, m, zeta),
-            collision::damping(kh, m, zeta),
-        ]
-    };
     (0..pairs.j.len())
         .into_par_iter()
         .map(|k| {
             let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
-            spring(
+            model.springs(
                 radius[i].min(radius[j]),
                 collision::pair_mass(mass[i], mass[j]),
             )
         })
         .collect_into_vec(&mut w.springs);
-    (0..n)
-        .into_par_iter()
-        .map(|i| spring(radius[i], mass[i]))
-        .collect_into_vec(&mut w.wall_springs);
     // Each bubble's own need: 1/25 of its shortest contact if it has partners or a wall near.
     let near_wall = &w.near_wall;
     (0..n)
@@ -567,15 +570,9 @@ pub fn advance_in(
         let h = dt / subs as f64;
         let tau = 0.5 * h;
         let idx = &g.idx;
-        idx.par_iter()
-            .map(|&i| b.x[i as usize])
-            .collect_into_vec(&mut g.x);
-        idx.par_iter()
-            .map(|&i| b.v[i as usize])
-            .collect_into_vec(&mut g.v);
-        idx.par_iter()
-            .map(|&i| radius[i as usize])
-            .collect_into_vec(&mut g.radius);
+        gather(idx, &b.x, &mut g.x);
+        gather(idx, &b.v, &mut g.v);
+        gather(idx, radius, &mut g.radius);
         idx.par_iter()
             .map(|&i| {
                 let i = i as usize;
@@ -604,17 +601,12 @@ pub fn advance_in(
                 }
             })
             .collect_into_vec(&mut g.kick);
+        gather(idx, &w.near_wall, &mut g.near_wall);
+        gather(idx, &b.dry, &mut g.dry);
+        gather(idx, &b.wall_bond, &mut g.wall_bond);
+        // Against a wall the effective mass is the bubble's own.
         idx.par_iter()
-            .map(|&i| w.near_wall[i as usize])
-            .collect_into_vec(&mut g.near_wall);
-        idx.par_iter()
-            .map(|&i| b.dry[i as usize])
-            .collect_into_vec(&mut g.dry);
-        idx.par_iter()
-            .map(|&i| b.wall_bond[i as usize])
-            .collect_into_vec(&mut g.wall_bond);
-        idx.par_iter()
-            .map(|&i| w.wall_springs[i as usize])
+            .map(|&i| model.springs(radius[i as usize], mass[i as usize]))
             .collect_into_vec(&mut g.wall_springs);
         g.impulse.clear();
         g.impulse.resize(idx.len(), DVec3::ZERO);

@@ -34,7 +34,6 @@ use crate::emitters;
 use crate::liquid::{self, Liquid};
 use crate::nucleation::{self, Sites};
 use crate::params::{BubbleParams, WorldParams};
-use crate::reduce;
 use crate::resolution::Resolution;
 use crate::solids::Solids;
 use crate::transfer;
@@ -130,17 +129,13 @@ impl Env<'_> {
     }
 }
 
-/// The liquid (particle positions `x`) as the gas consumers see it.
-fn consumers<'a>(w: &'a Work, x: &'a [DVec3], env: &'a Env) -> transfer::Liquid<'a> {
+/// The liquid as the gas consumers see it (their neighbours and weights of this step).
+fn consumers<'a>(w: &'a Work, env: &'a Env) -> transfer::Liquid<'a> {
     transfer::Liquid {
-        kernel: &env.res.kernel,
-        x,
         volume: env.res.volume,
         saturation: env.params.liquid.gas_saturation,
         nb: &w.consumer_nb,
-        at: &w.at,
-        side: &w.side,
-        weights: (w.consumer_w.len() == w.consumer_nb.total()).then_some(&w.consumer_w[..]),
+        weights: &w.consumer_w,
     }
 }
 
@@ -197,10 +192,11 @@ impl Carbonation {
         let (st, w) = (&mut self.state, &mut self.work);
         let b = &st.bubbles;
         let n = b.len();
-        let r_max = reduce::max(n, 0.0, |i| radius_of(b.gas[i]));
+        let mut radii: Vec<f64> = b.gas.par_iter().map(|&gas| radius_of(gas)).collect();
+        let r_max = radii.iter().copied().fold(0.0, f64::max);
         // The longest a bond stretches before it breaks: strength over the softest cohesion
         // stiffness (that of the smallest bubble).
-        let r_min = -reduce::max(n, f64::NEG_INFINITY, |i| -radius_of(b.gas[i]));
+        let r_min = radii.iter().copied().fold(f64::INFINITY, f64::min);
         let k_soft = env.model().stiffness(r_min.max(0.0)).1;
         let bond_reach = if k_soft > 0.0 {
             env.bubbles.bond_strength / k_soft
@@ -220,15 +216,16 @@ impl Carbonation {
         // Cells for the common bubbles: 95 % are no larger than r_95 and travel no further
         // than t_95 within the step (the others search further, `contacts::build_within`), so
         // one large or fast bubble does not set the cell for all.
-        let q95 = |mut v: Vec<f64>| -> f64 {
+        let q95 = |v: &mut [f64]| -> f64 {
             if v.is_empty() {
                 return 0.0;
             }
             let k = (v.len() * 95 / 100).min(v.len() - 1);
             *v.select_nth_unstable_by(k, f64::total_cmp).1
         };
-        w.r_cut = q95(b.gas.par_iter().map(|&gas| radius_of(gas)).collect());
-        w.travel_cut = q95(b.v.par_iter().map(|v| travel(*v, g, dt)).collect());
+        w.r_cut = q95(&mut radii);
+        let mut travels: Vec<f64> = b.v.par_iter().map(|v| travel(*v, g, dt)).collect();
+        w.travel_cut = q95(&mut travels);
         let need = 2.0 * w.r_cut + 2.0 * w.travel_cut + w.margin;
         if w.grid.is_none() {
             if let Some(gb) = &st.grid_box {
@@ -286,16 +283,15 @@ impl Carbonation {
         let lp = &liquid.state.particles;
         transfer::neighbours(
             &mut w.consumer_nb,
+            &mut w.consumer_w,
             &liquid.topology.grid,
             &lp.x,
             &w.at,
-            env.res.support(),
+            &w.side,
+            &env.res.kernel,
+            env.res.volume,
         );
-        w.consumer_w.clear();
-        let mut weights = std::mem::take(&mut w.consumer_w);
-        consumers(w, &lp.x, env).weights(&mut weights);
-        w.consumer_w = weights;
-        w.samples = transfer::sample(&consumers(w, &lp.x, env), &lp.gas, &lp.v);
+        w.samples = transfer::sample(&consumers(w, env), &lp.gas, &lp.v);
         let samples = &w.samples[w.n_sites..];
         // Liquid fraction of the part of the kernel not inside a solid (psi: the solids'
         // share), so a bubble at the glass is judged by the liquid beside it, not by the glass.
@@ -363,7 +359,7 @@ impl Carbonation {
             });
         }
         let p = &mut liquid.state.particles;
-        let got = transfer::take(&consumers(w, &p.x, env), &mut p.gas, &want);
+        let got = transfer::take(&consumers(w, env), &mut p.gas, &want);
         for k in 0..w.n_sites {
             st.sites.collected[k] += got[k];
         }
@@ -510,7 +506,7 @@ impl Carbonation {
         let m_p = env.res.volume * env.params.liquid.rest_density;
         let p = &mut liquid.state.particles;
         coupling::give_back(
-            &consumers(w, &p.x, env),
+            &consumers(w, env),
             &mut p.v,
             &w.impulse,
             &w.samples[w.n_sites..],
