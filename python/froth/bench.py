@@ -78,10 +78,13 @@ def run_froth(r: float, sim_time: float, threads: int) -> dict:
         n = world.n_liquid
         t0 = time.perf_counter()
         particle_steps = 0
+        density_its = divergence_its = 0
         while world.time < sim_time - 1e-12:
             k = world.n_liquid
             world.step(sim_time - world.time)
             particle_steps += k
+            density_its += world.density_iterations
+            divergence_its += world.divergence_iterations
         wall = time.perf_counter() - t0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return {
@@ -91,6 +94,8 @@ def run_froth(r: float, sim_time: float, threads: int) -> dict:
         "wall_s": wall,
         "setup_s": setup,
         "particle_steps_per_s": particle_steps / wall,
+        "density_iterations_per_step": density_its / max(world.steps, 1),
+        "divergence_iterations_per_step": divergence_its / max(world.steps, 1),
         "process_peak_rss_mb": rss,  # lifetime peak of this process (sizes run in increasing order)
     }
 

@@ -452,8 +452,14 @@ def _child_run(args) -> dict:
         stamps: list[float] = []
         counts = {}
 
+        iters = {"density": 0, "divergence": 0}
+
         def on_step():
             stamps.append(time.perf_counter())
+            if len(stamps) > 1:
+                # The solvers' iterations of this step (the first, untimed step not counted).
+                iters["density"] += ts.getValueInt(ts.SOLVER_ITERATIONS)
+                iters["divergence"] += ts.getValueInt(ts.SOLVER_ITERATIONS_V)
             if len(stamps) == 1:
                 counts["fluid"] = sum(
                     sim.getFluidModel(i).numActiveParticles() for i in range(nfm))
@@ -499,6 +505,8 @@ def _child_run(args) -> dict:
         "wall_s": wall_s,
         "setup_s": stamps[0] - t_start,
         "particle_steps_per_s": fluid * timed_steps / wall_s if wall_s > 0 else float("nan"),
+        "density_iterations_per_step": iters["density"] / timed_steps,
+        "divergence_iterations_per_step": iters["divergence"] / timed_steps,
         "peak_rss_mb": peak_rss_mb,
         "threads": int(os.environ.get("OMP_NUM_THREADS", "0") or 0),
         "os_threads": counts.get("os_threads"),

@@ -90,18 +90,23 @@ impl Kernel {
     /// Gradient with respect to x_i of W(x_i - x_j), given `r = x_i - x_j`.
     #[inline]
     pub fn grad(&self, r: DVec3) -> DVec3 {
-        let rl2 = r.length_squared();
-        if rl2 <= 1e-24 {
-            return DVec3::ZERO;
+        r * self.grad_over_r(r.length_squared())
+    }
+
+    /// (dW/dr) / r at the squared distance `r2`, so that grad W = this * (x_i - x_j). Zero at
+    /// r = 0 and beyond the support.
+    #[inline]
+    pub fn grad_over_r(&self, r2: f64) -> f64 {
+        if r2 <= 1e-24 {
+            return 0.0;
         }
-        let rl = rl2.sqrt();
+        let rl = r2.sqrt();
         let q = rl * self.inv_h;
-        // dW/dr divided by r, so the gradient is (dW/dr / r) * r_vec.
-        let dwdr_over_r = match self.kind {
+        if q > 1.0 {
+            return 0.0;
+        }
+        match self.kind {
             KernelKind::CubicSpline => {
-                if q > 1.0 {
-                    return DVec3::ZERO;
-                }
                 // grad = l * q(3q-2) * r/(|r| h) for q <= 1/2, -l (1-q)^2 r/(|r| h) beyond.
                 let g = if q <= 0.5 {
                     q * (3.0 * q - 2.0)
@@ -111,15 +116,11 @@ impl Kernel {
                 self.grad_norm * g / (rl * self.h)
             }
             KernelKind::Wendland => {
-                if q > 1.0 {
-                    return DVec3::ZERO;
-                }
                 let f = 1.0 - q;
                 // d/dq[(1-q)^4 (1+4q)] = -20 q (1-q)^3
                 self.grad_norm * (-20.0 * q * f * f * f) / (rl * self.h)
             }
-        };
-        r * dwdr_over_r
+        }
     }
 }
 

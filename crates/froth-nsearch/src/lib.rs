@@ -273,6 +273,66 @@ impl Grid {
     }
 }
 
+/// The particles of the 27 cells around one cell, gathered into flat coordinate columns: the
+/// candidates of every query in that cell. Consecutive queries of a Z-sorted store mostly share
+/// their cell, so the gather (cell lookups, index indirection, scattered position loads) is done
+/// once a cell rather than once a query, and each query's distance test runs over contiguous
+/// columns that the compiler vectorises.
+#[derive(Default)]
+struct Candidates {
+    /// Cell coordinates the columns were gathered for (None: nothing gathered yet).
+    cell: Option<[usize; 3]>,
+    j: Vec<u32>,
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    inside: Vec<u8>,
+}
+
+impl Candidates {
+    /// Makes the columns hold the candidates of `x`'s cell (a no-op if they already do).
+    fn gather(&mut self, grid: &Grid, x: DVec3, positions: &[DVec3]) {
+        let c = grid.cell_coords(x);
+        if self.cell == Some(c) {
+            return;
+        }
+        self.cell = Some(c);
+        self.j.clear();
+        grid.for_each_in_cells(x, 1, |j| self.j.push(j as u32));
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        for &j in &self.j {
+            let p = positions[j as usize];
+            self.x.push(p.x);
+            self.y.push(p.y);
+            self.z.push(p.z);
+        }
+    }
+
+    /// Appends to `out` every candidate `j != skip` within `radius` of `x`, in candidate order
+    /// (that of `Grid::for_each_neighbor`). The test is one vectorisable pass; the compaction
+    /// after it is branch-free: about one candidate in six is a neighbour, in no pattern a
+    /// branch predictor can learn.
+    fn collect(&mut self, x: DVec3, radius: f64, skip: usize, out: &mut Vec<u32>) {
+        let r2 = radius * radius;
+        let n = self.j.len();
+        self.inside.resize(n, 0);
+        for (((m, &px), &py), &pz) in self.inside.iter_mut().zip(&self.x).zip(&self.y).zip(&self.z)
+        {
+            let (dx, dy, dz) = (x.x - px, x.y - py, x.z - pz);
+            *m = (dx * dx + dy * dy + dz * dz < r2) as u8;
+        }
+        let mut len = out.len();
+        out.resize(len + n, 0);
+        for (&j, &m) in self.j.iter().zip(&self.inside) {
+            out[len] = j;
+            len += (m != 0 && j as usize != skip) as usize;
+        }
+        out.truncate(len);
+    }
+}
+
 /// Neighbour lists in compressed rows: the neighbours of query `i` are
 /// `index[start[i]..start[i + 1]]`.
 #[derive(Clone, Debug, Default)]
@@ -321,11 +381,11 @@ impl NeighborList {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
                 let mut ends = Vec::with_capacity(range.len());
                 let mut idx = Vec::new();
+                let mut near = Candidates::default();
                 for i in range {
-                    let skip = if same_set { Some(i) } else { None };
-                    grid.for_each_neighbor(queries[i], set_positions, radius, skip, |j, _| {
-                        idx.push(j as u32)
-                    });
+                    let skip = if same_set { i } else { usize::MAX };
+                    near.gather(grid, queries[i], set_positions);
+                    near.collect(queries[i], radius, skip, &mut idx);
                     ends.push(idx.len() as u32);
                 }
                 (ends, idx)

@@ -90,8 +90,10 @@ pub struct Topology {
     /// The cell grid over the domain, cells one kernel support wide.
     pub grid: Grid,
     pub fluid_nb: NeighborList,
-    /// V0 grad W_ij of every pair of `fluid_nb`.
-    pub pair_grad: Vec<[f32; 3]>,
+    /// V0 (dW/dr)/r of every pair of `fluid_nb` (see `Ctx::grad`).
+    pub pair_grad: Vec<f32>,
+    /// G_i = sum_j V0 grad W_ij over each particle's liquid neighbours.
+    pub grad_sum: Vec<DVec3>,
     /// What the solids contribute at each particle this step.
     pub contact: Vec<Contact>,
 }
@@ -104,6 +106,7 @@ impl Topology {
             x,
             fluid_nb: &self.fluid_nb,
             grad: &self.pair_grad,
+            grad_sum: &self.grad_sum,
             solids,
             contact: &self.contact,
             volume: res.volume,
@@ -132,6 +135,7 @@ impl Liquid {
                 grid,
                 fluid_nb: NeighborList::default(),
                 pair_grad: Vec::new(),
+                grad_sum: Vec::new(),
                 contact: Vec::new(),
             },
             scratch: Scratch::default(),
@@ -171,7 +175,14 @@ impl Liquid {
         }
         let h = res.support();
         t.fluid_nb.build(&p.x, &t.grid, &p.x, h, true);
-        pair_gradients(&res.kernel, &p.x, &t.fluid_nb, res.volume, &mut t.pair_grad);
+        pair_gradients(
+            &res.kernel,
+            &p.x,
+            &t.fluid_nb,
+            res.volume,
+            &mut t.pair_grad,
+            &mut t.grad_sum,
+        );
         self.scratch.resize(p.len());
         t.contact.resize(p.len(), Default::default());
         compute_contacts(&p.x, solids, &mut t.contact);
@@ -356,9 +367,14 @@ pub struct Ctx<'a> {
     pub kernel: &'a Kernel,
     pub x: &'a [DVec3],
     pub fluid_nb: &'a NeighborList,
-    /// V0 grad W_ij for every neighbour pair, in the order of `fluid_nb.index` (f32: a gradient
-    /// is needed to about 1e-6, and this halves the memory traffic of the solver passes).
-    pub grad: &'a [[f32; 3]],
+    /// V0 (dW/dr)/r for every neighbour pair, in the order of `fluid_nb.index`: the pair's
+    /// V0 grad W_ij is this times x_i - x_j (`pairs`). One f32 a pair rather than the vector:
+    /// the rows the solver's passes stream shrink from 16 to 8 bytes a pair (with the index),
+    /// while the neighbours' positions they read instead are in cache (Z-order); f32 because a
+    /// gradient is needed to about 1e-6.
+    pub grad: &'a [f32],
+    /// G_i = sum_j V0 grad W_ij over the liquid neighbours, per particle.
+    pub grad_sum: &'a [DVec3],
     pub solids: &'a Solids,
     pub contact: &'a [Contact],
     /// Rest volume V0 of a liquid particle [m^3].
@@ -367,18 +383,20 @@ pub struct Ctx<'a> {
     pub full_neighbors: f64,
 }
 
-/// Fills `grad` with V0 grad W_ij for every pair of `nb` (rows in the order of the list).
+/// Fills `grad` with V0 (dW/dr)/r for every pair of `nb` (rows in the order of the list), and
+/// `sum` with each particle's G_i = sum_j V0 grad W_ij, summed as `pair_sum` sums.
 pub fn pair_gradients(
     kernel: &Kernel,
     x: &[DVec3],
     nb: &NeighborList,
     volume: f64,
-    grad: &mut Vec<[f32; 3]>,
+    grad: &mut Vec<f32>,
+    sum: &mut Vec<DVec3>,
 ) {
-    grad.resize(nb.total(), [0.0; 3]);
+    grad.resize(nb.total(), 0.0);
     let n = nb.len();
-    let mut rows: Vec<&mut [[f32; 3]]> = Vec::with_capacity(n);
-    let mut rest: &mut [[f32; 3]] = grad;
+    let mut rows: Vec<&mut [f32]> = Vec::with_capacity(n);
+    let mut rest: &mut [f32] = grad;
     for i in 0..n {
         let len = (nb.start[i + 1] - nb.start[i]) as usize;
         let (row, tail) = std::mem::take(&mut rest).split_at_mut(len);
@@ -388,15 +406,14 @@ pub fn pair_gradients(
     rows.into_par_iter().enumerate().for_each(|(i, row)| {
         let xi = x[i];
         for (slot, &j) in row.iter_mut().zip(nb.of(i)) {
-            let g = kernel.grad(xi - x[j as usize]) * volume;
-            *slot = [g.x as f32, g.y as f32, g.z as f32];
+            *slot = (kernel.grad_over_r((xi - x[j as usize]).length_squared()) * volume) as f32;
         }
     });
-}
-
-#[inline(always)]
-pub fn g3(g: &[f32; 3]) -> DVec3 {
-    DVec3::new(g[0] as f64, g[1] as f64, g[2] as f64)
+    sum.resize(n, DVec3::ZERO);
+    let list = Rows { x, nb, grad };
+    sum.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, s)| *s = pair_sum(&list, i, |_, g| g, DVec3::ZERO));
 }
 
 /// The neighbours of `i` with their V0 grad W_ij.
@@ -404,10 +421,63 @@ pub fn g3(g: &[f32; 3]) -> DVec3 {
 pub fn pairs<'a>(ctx: &'a Ctx, i: usize) -> impl Iterator<Item = (usize, DVec3)> + 'a {
     let a = ctx.fluid_nb.start[i] as usize;
     let b = ctx.fluid_nb.start[i + 1] as usize;
+    let (xi, x) = (ctx.x[i], ctx.x);
     ctx.fluid_nb.index[a..b]
         .iter()
         .zip(&ctx.grad[a..b])
-        .map(|(&j, g)| (j as usize, g3(g)))
+        .map(move |(&j, &s)| {
+            let j = j as usize;
+            (j, (xi - x[j]) * s as f64)
+        })
+}
+
+/// The pair rows `pair_sum` reads: positions, neighbour lists and the pairs' gradient scales.
+struct Rows<'a> {
+    x: &'a [DVec3],
+    nb: &'a NeighborList,
+    grad: &'a [f32],
+}
+
+impl<'a> Ctx<'a> {
+    #[inline(always)]
+    fn pair_rows(&self) -> Rows<'a> {
+        Rows {
+            x: self.x,
+            nb: self.fluid_nb,
+            grad: self.grad,
+        }
+    }
+}
+
+/// sum over the neighbours j of i of `term(j, V0 grad W_ij)`, in four interleaved partial sums
+/// combined in a fixed order (so the result does not depend on the thread count). With one
+/// running sum every pair waited on the previous addition; the solver's passes are these sums.
+#[inline(always)]
+fn pair_sum<T: Copy + std::ops::Add<Output = T>>(
+    rows: &Rows,
+    i: usize,
+    term: impl Fn(usize, DVec3) -> T,
+    zero: T,
+) -> T {
+    let a = rows.nb.start[i] as usize;
+    let b = rows.nb.start[i + 1] as usize;
+    let idx = &rows.nb.index[a..b];
+    let scale = &rows.grad[a..b];
+    let (xi, x) = (rows.x[i], rows.x);
+    let g = |j: usize, s: f32| (xi - x[j]) * s as f64;
+    let mut acc = [zero; 4];
+    for (j4, s4) in idx.chunks_exact(4).zip(scale.chunks_exact(4)) {
+        for k in 0..4 {
+            let j = j4[k] as usize;
+            acc[k] = acc[k] + term(j, g(j, s4[k]));
+        }
+    }
+    let tail = idx.len() / 4 * 4;
+    for (&j, &s) in idx[tail..].iter().zip(&scale[tail..]) {
+        let j = j as usize;
+        acc[0] = acc[0] + term(j, g(j, s));
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
 }
 
 /// What the solids contribute at every particle (call after the solids moved).
@@ -455,28 +525,21 @@ pub fn density_rate(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
     density_rate_linear(ctx, v, i) - ctx.contact[i].v_dot_grad
 }
 
-/// The part of `density_rate` that is linear in the velocities (solids held still).
+/// The part of `density_rate` that is linear in the velocities (solids held still), summed
+/// as v_i.(G_i + grad Psi_i) - sum_j V0 v_j.grad W_ij: one product a pair.
 #[inline]
 pub fn density_rate_linear(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
-    let vi = v[i];
-    let mut d = 0.0;
-    for (j, g) in pairs(ctx, i) {
-        d += (vi - v[j]).dot(g);
-    }
-    d + vi.dot(ctx.contact[i].grad)
+    let s = pair_sum(&ctx.pair_rows(), i, |j, g| v[j].dot(g), 0.0);
+    v[i].dot(ctx.grad_sum[i] + ctx.contact[i].grad) - s
 }
 
 /// Velocity change over `dt` caused by the pressure field `p` (p^ form):
-/// dv_i = -dt (sum_j V0 (p_i + p_j) grad W_ij + p_i grad Psi_i).
+/// dv_i = -dt (sum_j V0 (p_i + p_j) grad W_ij + p_i grad Psi_i),
+/// summed as -dt (p_i (G_i + grad Psi_i) + sum_j V0 p_j grad W_ij).
 #[inline]
 pub fn pressure_dv(ctx: &Ctx, p: &[f64], dt: f64, i: usize) -> DVec3 {
-    let pi = p[i];
-    let mut a = DVec3::ZERO;
-    for (j, g) in pairs(ctx, i) {
-        a += g * (pi + p[j]);
-    }
-    a += ctx.contact[i].grad * pi;
-    -dt * a
+    let a = pair_sum(&ctx.pair_rows(), i, |j, g| g * p[j], DVec3::ZERO);
+    -dt * (a + (ctx.grad_sum[i] + ctx.contact[i].grad) * p[i])
 }
 
 /// Physical pressure [Pa] from the p^ form: p = p^ rho^2 / rho0 = p^ rho0 rho~^2.
