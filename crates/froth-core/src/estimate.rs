@@ -20,8 +20,8 @@ use crate::params::WorldParams;
 /// Bytes a liquid particle takes besides its neighbour lists: store, scratch, solid contact,
 /// solver vectors, grid and frame-writing copies.
 const LIQUID_BYTES: f64 = 400.0;
-/// Bytes a neighbour pair takes (index and f32 gradient).
-const PAIR_BYTES: f64 = 16.0;
+/// Bytes a neighbour pair takes (index and f32 gradient scale).
+const PAIR_BYTES: f64 = 8.0;
 /// Bytes a bubble takes: store, per-step workspace, about 40 contact candidates.
 const BUBBLE_BYTES: f64 = 2000.0;
 /// Bytes a nucleation site takes: store and its share of the consumers' workspace.
