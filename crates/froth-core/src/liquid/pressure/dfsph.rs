@@ -151,26 +151,30 @@ pub fn solve(
                     .for_each(|(i, d)| *d = z[i] + beta * *d);
             }
         }
-        // Complementarity: negative pressures leave, compressed particles outside join; stop
-        // once the error of the whole problem (not only of the linear solve) is met.
-        let mut changed = false;
+        // Complementarity: negative pressures leave, compressed particles outside join. The
+        // error of the whole problem (not only of the linear solve) counts both kinds of
+        // violation, so once no pressure had to be clamped (A p, hence the error, is exact) and
+        // it meets the tolerance, the solve is done, even if particles joined: another round
+        // would cost a pass over the neighbours to fix what the tolerance already accepts.
+        let mut clamped = false;
         total = 0.0;
         for i in 0..n {
             let e = b[i] - work.app[i];
             if work.active[i] && p[i] < 0.0 {
                 p[i] = 0.0;
                 work.active[i] = false;
-                changed = true;
+                clamped = true;
             } else if !work.active[i] && e > s.tolerance {
                 work.active[i] = true;
-                changed = true;
             }
             total += if work.active[i] { e.abs() } else { e.max(0.0) };
         }
-        if changed {
+        if clamped {
             fresh = false;
+        } else if total / n as f64 <= s.tolerance {
+            break;
         }
-        if (!changed && total / n as f64 <= s.tolerance) || report.iterations >= s.max_iterations {
+        if report.iterations >= s.max_iterations {
             break;
         }
     }
