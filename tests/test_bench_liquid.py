@@ -17,6 +17,11 @@ def test_liquid_bench_runs_the_flow_and_draws_the_scaling_plot(tmp_path, capsys)
     assert abs(short["sim_time"] - 0.01) < 1e-9 and abs(flow["sim_time"] - 0.05) < 1e-9
     # The flow run takes more steps than the short one (the same step rule over five times the time).
     assert flow["steps"] > short["steps"] >= 1
+    # The solvers' iterations a step, reported as SPlisHSPlasH's are beside them: every solve
+    # takes at least one iteration, and none reaches the limit (100) in this dam break.
+    for r in (short, flow):
+        assert 1.0 <= r["density_iterations_per_step"] < 100.0
+        assert 1.0 <= r["divergence_iterations_per_step"] < 100.0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = capsys.readouterr().out
     assert "| 1,000 | short 0.01 s |" in text and "| 1,000 | flow 0.05 s |" in text
