@@ -7,8 +7,10 @@
 //! memory, which is what makes the neighbour loops cache friendly.
 //!
 //! Design choices (see `docs/design/neighbour-search.md`):
-//! - no hash maps and no per-cell vectors: `cell_start` (one `u32` per cell plus one) and `order`
-//!   (one `u32` per particle) are all the grid holds;
+//! - no hash maps and no per-cell vectors: `slot` (one `u32` per cell), the occupied cells'
+//!   ranks and starts, and `order` (one `u32` per particle) are all the grid holds; a rebuild
+//!   costs O(N log N) in the particles and nothing in the empty cells, so a large domain with
+//!   little liquid in it (a pour into a glass) pays only for its particles;
 //! - particles outside the box are clamped into the border cells, so a query never misses them
 //!   (the distance test decides), and the engine removes particles that leave its domain anyway;
 //! - neighbour lists are compressed rows (CSR) filled in parallel, each query particle writing
@@ -29,6 +31,9 @@ impl std::fmt::Display for GridError {
     }
 }
 impl std::error::Error for GridError {}
+
+/// `Grid::slot` of a cell without particles.
+const EMPTY: u32 = u32::MAX;
 
 /// Largest number of cells a grid may have (1 GiB of `u32` would be 256 M; we stop well before).
 pub const MAX_CELLS: usize = 64 << 20;
@@ -76,12 +81,17 @@ pub struct Grid {
     dims: [usize; 3],
     /// Z-order rank of each cell, indexed by the linear index `ix + nx * (iy + ny * iz)`.
     rank_of_cell: Vec<u32>,
-    /// For rank `c`, the particles of that cell are `order[cell_start[c]..cell_start[c + 1]]`.
-    cell_start: Vec<u32>,
-    /// Particle indices sorted by cell rank (stable: equal ranks keep their index order).
+    /// For each cell rank, its index in `occupied`, or `EMPTY` (reset cell by cell at each
+    /// build, only where the last build had particles).
+    slot: Vec<u32>,
+    /// Ranks of the cells the last build found particles in, ascending.
+    occupied: Vec<u32>,
+    /// For occupied cell `k`, its particles are `order[occupied_start[k]..occupied_start[k + 1]]`.
+    occupied_start: Vec<u32>,
+    /// Particle indices sorted by cell rank (equal ranks keep their index order).
     order: Vec<u32>,
-    /// Cell rank of each particle at the last build.
-    particle_rank: Vec<u32>,
+    /// Scratch of `build`: (rank << 32 | index) of every particle.
+    keys: Vec<u64>,
 }
 
 impl Grid {
@@ -131,9 +141,11 @@ impl Grid {
             inv_cell_size: 1.0 / cell_size,
             dims,
             rank_of_cell,
-            cell_start: vec![0; n_cells + 1],
+            slot: vec![EMPTY; n_cells],
+            occupied: Vec::new(),
+            occupied_start: vec![0],
             order: Vec::new(),
-            particle_rank: Vec::new(),
+            keys: Vec::new(),
         })
     }
 
@@ -170,28 +182,38 @@ impl Grid {
         self.rank_of_cell[c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])]
     }
 
-    /// Sorts the particles into the cells (counting sort by cell rank). O(N + cells).
+    /// Sorts the particles into the cells by cell rank, equal ranks in index order. The keys
+    /// (rank << 32 | index) are unique, so the parallel sort's result is fixed; a store sorted
+    /// at the last build is nearly sorted, which the sort takes in close to one pass. Only the
+    /// cells that hold particles are touched (a counting sort over every cell of a glass's
+    /// domain cost more than the particles themselves).
     pub fn build(&mut self, positions: &[DVec3]) {
         let n = positions.len();
-        let ranks: Vec<u32> = positions
+        assert!(n < u32::MAX as usize, "too many particles for the grid's u32 indices");
+        let mut keys = std::mem::take(&mut self.keys);
+        positions
             .par_iter()
-            .map(|&x| self.rank(self.cell_coords(x)))
-            .collect();
-        self.particle_rank = ranks;
-        self.cell_start.iter_mut().for_each(|c| *c = 0);
-        for &r in &self.particle_rank {
-            self.cell_start[r as usize + 1] += 1;
+            .enumerate()
+            .map(|(i, &x)| ((self.rank(self.cell_coords(x)) as u64) << 32) | i as u64)
+            .collect_into_vec(&mut keys);
+        self.keys = keys;
+        self.keys.par_sort_unstable();
+        for &r in &self.occupied {
+            self.slot[r as usize] = EMPTY;
         }
-        for c in 0..self.n_cells() {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
+        self.occupied.clear();
+        self.occupied_start.clear();
         self.order.resize(n, 0);
-        let mut fill = self.cell_start.clone();
-        for (i, &r) in self.particle_rank.iter().enumerate() {
-            let slot = &mut fill[r as usize];
-            self.order[*slot as usize] = i as u32;
-            *slot += 1;
+        for (k, &key) in self.keys.iter().enumerate() {
+            let r = (key >> 32) as u32;
+            self.order[k] = key as u32;
+            if self.occupied.last() != Some(&r) {
+                self.slot[r as usize] = self.occupied.len() as u32;
+                self.occupied.push(r);
+                self.occupied_start.push(k as u32);
+            }
         }
+        self.occupied_start.push(n as u32);
     }
 
     /// The permutation that lists particles in Z-order of their cells, from the last `build`:
@@ -206,13 +228,6 @@ impl Grid {
         for (k, o) in self.order.iter_mut().enumerate() {
             *o = k as u32;
         }
-        let mut ranks = vec![0u32; self.particle_rank.len()];
-        for c in 0..self.n_cells() {
-            for k in self.cell_start[c]..self.cell_start[c + 1] {
-                ranks[k as usize] = c as u32;
-            }
-        }
-        self.particle_rank = ranks;
     }
 
     /// Calls `f(j)` for every particle `j` of the last build that lies in the 27 cells around `x`.
@@ -240,8 +255,14 @@ impl Grid {
             for iy in lo(c[1])..=hi(c[1], self.dims[1]) {
                 let row = self.dims[0] * (iy + self.dims[1] * iz);
                 for ix in lo(c[0])..=hi(c[0], self.dims[0]) {
-                    let r = self.rank_of_cell[row + ix] as usize;
-                    let (a, b) = (self.cell_start[r], self.cell_start[r + 1]);
+                    let slot = self.slot[self.rank_of_cell[row + ix] as usize];
+                    if slot == EMPTY {
+                        continue;
+                    }
+                    let (a, b) = (
+                        self.occupied_start[slot as usize],
+                        self.occupied_start[slot as usize + 1],
+                    );
                     for k in a..b {
                         f(self.order[k as usize] as usize);
                     }
