@@ -50,15 +50,9 @@ pub fn neighbours(
     nb.build(at, grid, liquid_x, kernel.support(), false);
     weights.clear();
     weights.resize(nb.total(), 0.0);
-    let mut rows: Vec<&mut [f64]> = Vec::with_capacity(at.len());
-    let mut rest: &mut [f64] = weights;
-    for c in 0..at.len() {
-        let (row, tail) = std::mem::take(&mut rest).split_at_mut(nb.of(c).len());
-        rows.push(row);
-        rest = tail;
-    }
     let nb: &NeighborList = nb;
-    rows.into_par_iter().enumerate().for_each(|(c, row)| {
+    nb.rows_mut(weights)
+        .into_par_iter().enumerate().for_each(|(c, row)| {
         for (w, &b) in row.iter_mut().zip(nb.of(c)) {
             let d = at[c] - liquid_x[b as usize];
             *w = if d.dot(side[c]) > 0.0 {

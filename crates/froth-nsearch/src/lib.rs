@@ -270,28 +270,6 @@ impl Grid {
             }
         }
     }
-
-    /// Calls `f(j, r_ij)` for every particle `j` within `radius` (<= cell size) of `x`,
-    /// where `r_ij = x - x_j`. Set `skip` to exclude one index (the query particle itself).
-    #[inline]
-    pub fn for_each_neighbor(
-        &self,
-        x: DVec3,
-        positions: &[DVec3],
-        radius: f64,
-        skip: Option<usize>,
-        mut f: impl FnMut(usize, DVec3),
-    ) {
-        let r2 = radius * radius;
-        self.for_each_candidate(x, |j| {
-            if Some(j) != skip {
-                let d = x - positions[j];
-                if d.length_squared() < r2 {
-                    f(j, d);
-                }
-            }
-        });
-    }
 }
 
 /// The particles of the 27 cells around one cell, gathered into flat coordinate columns: the
@@ -332,7 +310,7 @@ impl Candidates {
     }
 
     /// Appends to `out` every candidate `j != skip` within `radius` of `x`, in candidate order
-    /// (that of `Grid::for_each_neighbor`). The test is one vectorisable pass; the compaction
+    /// (the cells' order of `Grid::for_each_candidate`). The test is one vectorisable pass; the compaction
     /// after it is branch-free: about one candidate in six is a neighbour, in no pattern a
     /// branch predictor can learn.
     fn collect(&mut self, x: DVec3, radius: f64, skip: usize, out: &mut Vec<u32>) {
@@ -352,6 +330,19 @@ impl Candidates {
         }
         out.truncate(len);
     }
+}
+
+/// Splits `data` into consecutive rows of the given lengths, so that rows can be filled in
+/// parallel, each by its own task (the lengths must sum to at most `data.len()`).
+pub fn split_rows<T>(data: &mut [T], lens: impl Iterator<Item = usize>) -> Vec<&mut [T]> {
+    let mut rows = Vec::with_capacity(lens.size_hint().0);
+    let mut rest = data;
+    for len in lens {
+        let (row, tail) = std::mem::take(&mut rest).split_at_mut(len);
+        rows.push(row);
+        rest = tail;
+    }
+    rows
 }
 
 /// Neighbour lists in compressed rows: the neighbours of query `i` are
@@ -375,6 +366,10 @@ impl NeighborList {
     }
     pub fn total(&self) -> usize {
         self.index.len()
+    }
+    /// `data` (one value per entry, `total()` long) split into the lists' rows.
+    pub fn rows_mut<'a, T>(&self, data: &'a mut [T]) -> Vec<&'a mut [T]> {
+        split_rows(data, (0..self.len()).map(|i| (self.start[i + 1] - self.start[i]) as usize))
     }
 
     /// Fills the lists of `queries` against the set in `grid` (built from `set_positions`).
@@ -421,14 +416,7 @@ impl NeighborList {
             base += idx.len() as u32;
         }
         self.index.resize(base as usize, 0);
-        let mut slots: Vec<&mut [u32]> = Vec::with_capacity(parts.len());
-        let mut rest: &mut [u32] = &mut self.index;
-        for (_, idx) in &parts {
-            let (slot, tail) = std::mem::take(&mut rest).split_at_mut(idx.len());
-            slots.push(slot);
-            rest = tail;
-        }
-        slots
+        split_rows(&mut self.index, parts.iter().map(|(_, idx)| idx.len()))
             .into_par_iter()
             .zip(parts.par_iter())
             .for_each(|(slot, (_, idx))| slot.copy_from_slice(idx));

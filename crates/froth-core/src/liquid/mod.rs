@@ -384,7 +384,7 @@ pub struct Ctx<'a> {
 }
 
 /// Fills `grad` with V0 (dW/dr)/r for every pair of `nb` (rows in the order of the list), and
-/// `sum` with each particle's G_i = sum_j V0 grad W_ij, summed as `pair_sum` sums.
+/// `sum` with each particle's G_i = sum_j V0 grad W_ij, summed in `pair_sum`'s order.
 pub fn pair_gradients(
     kernel: &Kernel,
     x: &[DVec3],
@@ -394,26 +394,28 @@ pub fn pair_gradients(
     sum: &mut Vec<DVec3>,
 ) {
     grad.resize(nb.total(), 0.0);
-    let n = nb.len();
-    let mut rows: Vec<&mut [f32]> = Vec::with_capacity(n);
-    let mut rest: &mut [f32] = grad;
-    for i in 0..n {
-        let len = (nb.start[i + 1] - nb.start[i]) as usize;
-        let (row, tail) = std::mem::take(&mut rest).split_at_mut(len);
-        rows.push(row);
-        rest = tail;
-    }
-    rows.into_par_iter().enumerate().for_each(|(i, row)| {
-        let xi = x[i];
-        for (slot, &j) in row.iter_mut().zip(nb.of(i)) {
-            *slot = (kernel.grad_over_r((xi - x[j as usize]).length_squared()) * volume) as f32;
-        }
-    });
-    sum.resize(n, DVec3::ZERO);
-    let list = Rows { x, nb, grad };
-    sum.par_iter_mut()
+    sum.resize(nb.len(), DVec3::ZERO);
+    nb.rows_mut(grad)
+        .into_par_iter()
+        .zip(sum.par_iter_mut())
         .enumerate()
-        .for_each(|(i, s)| *s = pair_sum(&list, i, |_, g| g, DVec3::ZERO));
+        .for_each(|(i, (row, g_sum))| {
+            let xi = x[i];
+            let tail = row.len() / 4 * 4;
+            let mut acc = [DVec3::ZERO; 4];
+            for (q, (slot, &j)) in row.iter_mut().zip(nb.of(i)).enumerate() {
+                let xj = x[j as usize];
+                *slot = (kernel.grad_over_r((xi - xj).length_squared()) * volume) as f32;
+                acc[if q < tail { q % 4 } else { 0 }] += pair_grad(xi, xj, *slot);
+            }
+            *g_sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        });
+}
+
+/// A pair's V0 grad W_ij from the positions and its stored scale V0 (dW/dr)/r.
+#[inline(always)]
+fn pair_grad(xi: DVec3, xj: DVec3, scale: f32) -> DVec3 {
+    (xi - xj) * scale as f64
 }
 
 /// The neighbours of `i` with their V0 grad W_ij.
@@ -427,26 +429,8 @@ pub fn pairs<'a>(ctx: &'a Ctx, i: usize) -> impl Iterator<Item = (usize, DVec3)>
         .zip(&ctx.grad[a..b])
         .map(move |(&j, &s)| {
             let j = j as usize;
-            (j, (xi - x[j]) * s as f64)
+            (j, pair_grad(xi, x[j], s))
         })
-}
-
-/// The pair rows `pair_sum` reads: positions, neighbour lists and the pairs' gradient scales.
-struct Rows<'a> {
-    x: &'a [DVec3],
-    nb: &'a NeighborList,
-    grad: &'a [f32],
-}
-
-impl<'a> Ctx<'a> {
-    #[inline(always)]
-    fn pair_rows(&self) -> Rows<'a> {
-        Rows {
-            x: self.x,
-            nb: self.fluid_nb,
-            grad: self.grad,
-        }
-    }
 }
 
 /// sum over the neighbours j of i of `term(j, V0 grad W_ij)`, in four interleaved partial sums
@@ -454,17 +438,17 @@ impl<'a> Ctx<'a> {
 /// running sum every pair waited on the previous addition; the solver's passes are these sums.
 #[inline(always)]
 fn pair_sum<T: Copy + std::ops::Add<Output = T>>(
-    rows: &Rows,
+    ctx: &Ctx,
     i: usize,
     term: impl Fn(usize, DVec3) -> T,
     zero: T,
 ) -> T {
-    let a = rows.nb.start[i] as usize;
-    let b = rows.nb.start[i + 1] as usize;
-    let idx = &rows.nb.index[a..b];
-    let scale = &rows.grad[a..b];
-    let (xi, x) = (rows.x[i], rows.x);
-    let g = |j: usize, s: f32| (xi - x[j]) * s as f64;
+    let a = ctx.fluid_nb.start[i] as usize;
+    let b = ctx.fluid_nb.start[i + 1] as usize;
+    let idx = &ctx.fluid_nb.index[a..b];
+    let scale = &ctx.grad[a..b];
+    let (xi, x) = (ctx.x[i], ctx.x);
+    let g = |j: usize, s: f32| pair_grad(xi, x[j], s);
     let mut acc = [zero; 4];
     for (j4, s4) in idx.chunks_exact(4).zip(scale.chunks_exact(4)) {
         for k in 0..4 {
@@ -529,7 +513,7 @@ pub fn density_rate(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
 /// as v_i.(G_i + grad Psi_i) - sum_j V0 v_j.grad W_ij: one product a pair.
 #[inline]
 pub fn density_rate_linear(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
-    let s = pair_sum(&ctx.pair_rows(), i, |j, g| v[j].dot(g), 0.0);
+    let s = pair_sum(ctx, i, |j, g| v[j].dot(g), 0.0);
     v[i].dot(ctx.grad_sum[i] + ctx.contact[i].grad) - s
 }
 
@@ -538,7 +522,7 @@ pub fn density_rate_linear(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
 /// summed as -dt (p_i (G_i + grad Psi_i) + sum_j V0 p_j grad W_ij).
 #[inline]
 pub fn pressure_dv(ctx: &Ctx, p: &[f64], dt: f64, i: usize) -> DVec3 {
-    let a = pair_sum(&ctx.pair_rows(), i, |j, g| g * p[j], DVec3::ZERO);
+    let a = pair_sum(ctx, i, |j, g| g * p[j], DVec3::ZERO);
     -dt * (a + (ctx.grad_sum[i] + ctx.contact[i].grad) * p[i])
 }
 
