@@ -26,12 +26,19 @@ pub enum PressureSolver {
 
 impl Default for PressureSolver {
     /// DFSPH at a mean density error of 0.05 % and a divergence error of 0.1 % per step,
-    /// warm-started, 2 to 200 iterations.
+    /// warm-started, 1 to 200 iterations. One iteration at least, not two: the
+    /// conjugate-gradient solve keeps its residual exact (`dfsph::solve`), so once one
+    /// iteration has adapted the warm start to this step's state and the tolerance is met,
+    /// a second only buys accuracy nobody asked for (in a pour at 0.12 ms steps both solves
+    /// meet it after one iteration almost every step, and the second was 2 of a solve's 7
+    /// passes over the neighbours). None at all is not enough: a warm-start pressure left
+    /// unchanged while it meets the tolerance keeps a column at rest moving at 2.1 cm/s,
+    /// against 1.2 cm/s with one iteration or two (tests/hydrostatic.rs).
     fn default() -> Self {
         PressureSolver::Dfsph {
             max_density_error: 5e-4,
             max_divergence_error: 1e-3,
-            min_iterations: 2,
+            min_iterations: 1,
             max_iterations: 200,
             divergence_solve: true,
             warm_start: true,

@@ -357,9 +357,7 @@ impl World {
         self.stage(Stage::Neighbours, |w| {
             w.liquid.update_neighbours(&w.res, &w.solids, sort)
         });
-        self.stage(Stage::Density, |w| {
-            w.liquid.compute_density(&w.res, &w.solids)
-        });
+        self.stage(Stage::Density, |w| w.liquid.compute_density(&w.res));
         // 3-4. time step; the bodies' velocities over it enter the solid contacts
         let dt = self.stage(Stage::TimeStep, |w| w.time_step(limit));
         self.stage(Stage::Bodies, |w| w.bodies_over(dt));
@@ -540,7 +538,7 @@ impl World {
 
     /// CFL: dt = cfl * 0.4 * d / v_max (Bender & Koschier's form), v_max including what gravity
     /// adds over one step and the moving bodies; WCSPH also obeys the sound-speed limit. The
-    /// frame limit is met in at most two equal steps, so no tiny step is left before a frame.
+    /// frame limit is met in equal steps, so the step does not change at a frame.
     fn time_step(&self, limit: f64) -> f64 {
         let ts = &self.params.time_step;
         let d = self.res.spacing;
@@ -562,12 +560,21 @@ impl World {
         }
         dt = dt.clamp(ts.min_dt, ts.max_dt);
         if dt >= limit {
-            limit
-        } else if 2.0 * dt > limit {
-            0.5 * limit
-        } else {
-            dt
+            return limit;
         }
+        if limit > 1e9 * dt {
+            // No limit (inf), or one so far that equal steps would differ from dt by less
+            // than 1e-9 (and limit / dt could overflow).
+            return dt;
+        }
+        // The rest of the way to the limit in equal steps. Splitting only the last two steps
+        // (as before) made the step jump at every frame: the constant-density solve corrects
+        // the density error left within its tolerance by a velocity of about error * h / dt,
+        // so a halved step doubled it, and every frame a still column was written at twice
+        // its speed (tests/hydrostatic.rs). The relative margin keeps rounding (a limit of
+        // 33.000000001 steps) from adding a step.
+        let n = (limit / dt * (1.0 - 1e-9)).ceil().max(1.0);
+        limit / n
     }
 
     /// The guard on the liquid after `stage`: positions, velocities and gas finite, speeds

@@ -123,3 +123,34 @@ fn dfsph_pressure_converges_to_rho_g_h() {
     }
     check_pressure(&mut w, 0.05);
 }
+
+/// Stepped frame by frame (30 fps), a column at rest keeps its step. Regression: the last
+/// step before a frame used to be halved (the frame limit was met in "at most two equal
+/// steps"), and the constant-density solve, which corrects the density error left within its
+/// tolerance by a velocity of about error * h / dt, then wrote the frame's water at up to twice
+/// its speed (in `dfsph_column_is_hydrostatic_and_still`, whose run ends in such a step, the
+/// mean speed rose from 0.8 to 2.3 cm/s in its last two steps).
+#[test]
+fn frames_do_not_shorten_the_step() {
+    let size = DVec3::new(0.08, 0.08, 0.15);
+    let mut p = common::column(0.005, size, common::dfsph(), 2);
+    p.liquid.viscosity = froth_core::params::Viscosity::Laminar { kinematic: 1e-3 };
+    let max_dt = p.time_step.max_dt;
+    let mut w = World::new(p).unwrap();
+    let fps = 30.0;
+    let mut shortest = f64::MAX;
+    for frame in 1..=15 {
+        let t_frame = frame as f64 / fps;
+        while w.time() < t_frame - 1e-12 {
+            w.step(t_frame - w.time()).unwrap();
+            shortest = shortest.min(w.counters().last_dt);
+        }
+    }
+    println!("shortest step {shortest:.3e} s");
+    // At rest the CFL step is the cap: 34 equal steps of 0.98 ms make a 33.3 ms frame (the
+    // halved last step was 0.67 ms).
+    assert!(
+        shortest > 0.95 * max_dt,
+        "a step of {shortest} s (cap {max_dt} s)"
+    );
+}

@@ -165,6 +165,9 @@ fn step_refuses_a_negative_nan_or_too_short_limit() {
     }
     assert_eq!(w.time(), 0.0);
     assert!(w.step(f64::INFINITY).unwrap() > 0.0);
+    // Regression (tests/test_fuzz_api.py): with the frame limit met in equal steps, a limit of
+    // 1.8e305 s overflowed limit / dt and the step came out 0.
+    assert!(w.step(1.797_693_134_862_316e305).unwrap() > 0.0);
 }
 
 /// Regression: `add_bubble` accepted NaN positions and a 1e6 m radius, and a bubble far

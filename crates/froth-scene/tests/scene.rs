@@ -107,7 +107,7 @@ fn pressure_fields_of_the_other_solver_are_named_as_its() {
     // No solver: DFSPH's table.
     let l = load(&with("liquid.pressure", "max_iterations = 20")).unwrap();
     match &l.scene.liquid.pressure {
-        Pressure::Dfsph(d) => assert_eq!((d.min_iterations, d.max_iterations), (2, 20)),
+        Pressure::Dfsph(d) => assert_eq!((d.min_iterations, d.max_iterations), (1, 20)),
         other => panic!("{other:?}"),
     }
 }

@@ -94,6 +94,10 @@ pub struct Topology {
     pub pair_grad: Vec<f32>,
     /// G_i = sum_j V0 grad W_ij over each particle's liquid neighbours.
     pub grad_sum: Vec<DVec3>,
+    /// W(0) + sum_j W_ij over each particle's liquid neighbours [1/m^3].
+    pub kernel_sum: Vec<f64>,
+    /// sum_j |V0 grad W_ij|^2 over each particle's liquid neighbours [1/m^2].
+    pub grad_square_sum: Vec<f64>,
     /// What the solids contribute at each particle this step.
     pub contact: Vec<Contact>,
 }
@@ -136,6 +140,8 @@ impl Liquid {
                 fluid_nb: NeighborList::default(),
                 pair_grad: Vec::new(),
                 grad_sum: Vec::new(),
+                kernel_sum: Vec::new(),
+                grad_square_sum: Vec::new(),
                 contact: Vec::new(),
             },
             scratch: Scratch::default(),
@@ -175,14 +181,7 @@ impl Liquid {
         }
         let h = res.support();
         t.fluid_nb.build(&p.x, &t.grid, &p.x, h, true);
-        pair_gradients(
-            &res.kernel,
-            &p.x,
-            &t.fluid_nb,
-            res.volume,
-            &mut t.pair_grad,
-            &mut t.grad_sum,
-        );
+        pair_gradients(&res.kernel, &p.x, res.volume, t);
         self.scratch.resize(p.len());
         t.contact.resize(p.len(), Default::default());
         compute_contacts(&p.x, solids, &mut t.contact);
@@ -193,11 +192,16 @@ impl Liquid {
         compute_contacts(&self.state.particles.x, solids, &mut self.topology.contact);
     }
 
-    /// Stage 2: density rho~ and the DFSPH factor alpha.
-    pub fn compute_density(&mut self, res: &Resolution, solids: &Solids) {
-        let ctx = self.topology.ctx(&self.state.particles.x, solids, res);
+    /// Stage 2: density rho~ and the DFSPH factor alpha, from the pair sums of stage 1.
+    pub fn compute_density(&mut self, res: &Resolution) {
         let s = &mut self.scratch;
-        density_and_factor(&ctx, &mut s.density, &mut s.alpha, &mut s.n_neighbors);
+        density_and_factor(
+            &self.topology,
+            res,
+            &mut s.density,
+            &mut s.alpha,
+            &mut s.n_neighbors,
+        );
         self.fresh = true;
     }
 
@@ -205,7 +209,7 @@ impl Liquid {
     pub fn refresh(&mut self, res: &Resolution, solids: &Solids) {
         if !self.fresh {
             self.update_neighbours(res, solids, false);
-            self.compute_density(res, solids);
+            self.compute_density(res);
         }
     }
 
@@ -383,32 +387,49 @@ pub struct Ctx<'a> {
     pub full_neighbors: f64,
 }
 
-/// Fills `grad` with V0 (dW/dr)/r for every pair of `nb` (rows in the order of the list), and
-/// `sum` with each particle's G_i = sum_j V0 grad W_ij, summed in `pair_sum`'s order.
-pub fn pair_gradients(
-    kernel: &Kernel,
-    x: &[DVec3],
-    nb: &NeighborList,
-    volume: f64,
-    grad: &mut Vec<f32>,
-    sum: &mut Vec<DVec3>,
-) {
-    grad.resize(nb.total(), 0.0);
-    sum.resize(nb.len(), DVec3::ZERO);
-    nb.rows_mut(grad)
+/// Fills the topology's per-pair and per-particle sums in one pass over its neighbour pairs:
+/// `pair_grad` with V0 (dW/dr)/r for every pair (rows in the order of the list), `grad_sum`
+/// with each particle's G_i = sum_j V0 grad W_ij (summed in `pair_sum`'s order), and what the
+/// density and the DFSPH factor need, `kernel_sum` and `grad_square_sum` (one pass instead of
+/// a second one over the pairs, each of which costs the distance and the positions' loads).
+pub fn pair_gradients(kernel: &Kernel, x: &[DVec3], volume: f64, t: &mut Topology) {
+    let Topology {
+        fluid_nb: nb,
+        pair_grad: scales,
+        grad_sum,
+        kernel_sum,
+        grad_square_sum,
+        ..
+    } = t;
+    let n = nb.len();
+    scales.resize(nb.total(), 0.0);
+    grad_sum.resize(n, DVec3::ZERO);
+    kernel_sum.resize(n, 0.0);
+    grad_square_sum.resize(n, 0.0);
+    let nb: &NeighborList = nb;
+    nb.rows_mut(scales)
         .into_par_iter()
-        .zip(sum.par_iter_mut())
+        .zip(grad_sum.par_iter_mut())
+        .zip(kernel_sum.par_iter_mut())
+        .zip(grad_square_sum.par_iter_mut())
         .enumerate()
-        .for_each(|(i, (row, g_sum))| {
+        .for_each(|(i, (((row, g_sum), w_sum), sq_sum))| {
             let xi = x[i];
             let tail = row.len() / 4 * 4;
             let mut acc = [DVec3::ZERO; 4];
+            let (mut w, mut sq) = (kernel.w_zero(), 0.0);
             for (q, (slot, &j)) in row.iter_mut().zip(nb.of(i)).enumerate() {
                 let xj = x[j as usize];
-                *slot = (kernel.grad_over_r((xi - xj).length_squared()) * volume) as f32;
-                acc[if q < tail { q % 4 } else { 0 }] += pair_grad(xi, xj, *slot);
+                let r2 = (xi - xj).length_squared();
+                *slot = (kernel.grad_over_r(r2) * volume) as f32;
+                let g = pair_grad(xi, xj, *slot);
+                acc[if q < tail { q % 4 } else { 0 }] += g;
+                w += kernel.w(r2.sqrt());
+                sq += g.length_squared();
             }
             *g_sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+            *w_sum = w;
+            *sq_sum = sq;
         });
 }
 
@@ -472,33 +493,30 @@ pub fn compute_contacts(x: &[DVec3], solids: &Solids, contact: &mut [Contact]) {
         .for_each(|(c, &xi)| *c = solids.contact(xi));
 }
 
-/// rho~_i = V0 (W(0) + sum_j W_ij) + Psi_i, and the DFSPH factor alpha_i.
-pub fn density_and_factor(ctx: &Ctx, density: &mut [f64], alpha: &mut [f64], n_nb: &mut [u32]) {
-    let k = ctx.kernel;
-    let h2 = k.support() * k.support();
+/// rho~_i = V0 (W(0) + sum_j W_ij) + Psi_i, and the DFSPH factor alpha_i, from the pair sums
+/// of `pair_gradients` and the solids' contributions.
+pub fn density_and_factor(
+    t: &Topology,
+    res: &Resolution,
+    density: &mut [f64],
+    alpha: &mut [f64],
+    n_nb: &mut [u32],
+) {
+    let h2 = res.kernel.support() * res.kernel.support();
+    let (volume, full) = (res.volume, res.full_neighbors);
     density
         .par_iter_mut()
         .zip(alpha.par_iter_mut())
         .zip(n_nb.par_iter_mut())
         .enumerate()
         .for_each(|(i, ((rho, a), nn))| {
-            let xi = ctx.x[i];
-            let mut sum_w = k.w_zero();
-            let mut grad_sum = DVec3::ZERO;
-            let mut sq_sum = 0.0;
-            let fnb = ctx.fluid_nb.of(i);
-            for (j, g) in pairs(ctx, i) {
-                sum_w += k.w((xi - ctx.x[j]).length());
-                grad_sum += g;
-                sq_sum += g.length_squared();
-            }
-            let c = &ctx.contact[i];
+            let c = &t.contact[i];
             // Diagonal of the pressure system: d rho~*_i / d p^_i = -dt^2 (|G_f + G_b|^2 + sum_j |V0 grad W_ij|^2).
-            let g_all = grad_sum + c.grad;
-            *rho = ctx.volume * sum_w + c.psi;
-            let denom = g_all.length_squared() + sq_sum;
+            let g_all = t.grad_sum[i] + c.grad;
+            *rho = volume * t.kernel_sum[i] + c.psi;
+            let denom = g_all.length_squared() + t.grad_square_sum[i];
             *a = if denom > 1e-9 / h2 { 1.0 / denom } else { 0.0 };
-            *nn = fnb.len() as u32 + (c.psi * ctx.full_neighbors).round() as u32;
+            *nn = (t.fluid_nb.start[i + 1] - t.fluid_nb.start[i]) + (c.psi * full).round() as u32;
         });
 }
 
