@@ -33,3 +33,25 @@ def test_flow_time_zero_runs_the_short_run_only(tmp_path):
                        "--json", str(out)]) == 0
     (row,) = json.loads(out.read_text())["results"]
     assert "flow_froth" not in row
+
+
+def test_scene_profile_prints_the_stage_table_and_draws_the_time_plot(tmp_path, capsys):
+    """`froth bench --scene`: one table row per report interval whose stage-group shares add up
+    to the interval's wall time (less what lies outside the stages), and the plot."""
+    from froth import bench
+
+    out, png = tmp_path / "s.json", tmp_path / "scene.png"
+    rc = froth_main(["bench", "--scene", "ale", "--preview", "--until", "0.06", "--every", "0.02",
+                     "--json", str(out), "--plot", str(png)])
+    assert rc == 0
+    res = json.loads(out.read_text())
+    iv = bench.scene_intervals(res)
+    assert len(iv) == 3 and abs(iv[-1]["t1"] - 0.06) < 1e-9
+    for r in iv:
+        staged = sum(r["groups"].values())
+        # The stage timers cover the step; the rest is the loop and the counters' reads.
+        assert 0.5 * r["wall_s"] < staged <= r["wall_s"] * 1.001, (staged, r["wall_s"])
+        assert r["steps"] >= 1
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = capsys.readouterr().out
+    assert "| 0.04-0.06 |" in text and "total:" in text

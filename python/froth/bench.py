@@ -137,6 +137,100 @@ def run_scene(ref: str, preview: bool, until: float | None, threads: int, every:
     return {"scene": ref, "preview": preview, "threads": threads, "rows": rows}
 
 
+# The stage groups of a scene profile (`--scene`): its table and plot, in stacking order.
+SCENE_GROUPS = (
+    ("neighbours", ("neighbours",)),
+    ("density", ("density", "time_step", "bodies")),
+    ("divergence solve", ("divergence_solve",)),
+    ("non-pressure", ("non_pressure", "streams")),
+    ("pressure solve", ("pressure_solve",)),
+    ("gas", ("gas_diffusion", "degassing")),
+    ("bubbles", ("bubble_grid", "sample", "transfer", "nucleate", "pairs", "motion", "coupling", "events", "commit")),
+    ("advect, emit", ("advect", "emit", "remove")),
+)
+
+
+def scene_intervals(res: dict) -> list[dict]:
+    """Per report interval of a scene profile: its simulated span, wall time, steps, the counts
+    at its end and the wall time of each stage group."""
+    out, prev = [], {"time": 0.0, "wall_s": 0.0, "steps": 0, "timings": {}}
+    for row in res["rows"]:
+        t0, t1 = prev["timings"], row["timings"]
+        groups = {g: sum(t1.get(f"stage.{s}", 0.0) - t0.get(f"stage.{s}", 0.0) for s in stages)
+                  for g, stages in SCENE_GROUPS}
+        out.append({"t0": prev["time"], "t1": row["time"], "wall_s": row["wall_s"] - prev["wall_s"],
+                    "steps": row["steps"] - prev["steps"], "n_liquid": row["n_liquid"],
+                    "n_bubbles": row["n_bubbles"], "groups": groups})
+        prev = row
+    return out
+
+
+def print_scene_table(res: dict) -> None:
+    """The scene profile as a table: per interval, wall time, steps, counts, and the share of
+    each stage group."""
+    iv = scene_intervals(res)
+    names = [g for g, _ in SCENE_GROUPS]
+    print("\n| t [s] | wall [s] | steps | ms/step | liquid | bubbles | " + " | ".join(names) + " |")
+    print("|---|---|---|---|---|---|" + "---|" * len(names))
+    for r in iv:
+        ms = 1e3 * r["wall_s"] / max(r["steps"], 1)
+        shares = " | ".join(f"{100 * r['groups'][g] / max(r['wall_s'], 1e-12):.0f} %" for g in names)
+        print(f"| {r['t0']:.2f}-{r['t1']:.2f} | {r['wall_s']:.1f} | {r['steps']} | {ms:.1f} | {r['n_liquid']:,} | "
+              f"{r['n_bubbles']:,} | {shares} |")
+    if res["rows"]:
+        last = res["rows"][-1]
+        print(f"total: {last['wall_s']:.1f} s wall for {last['time']:.3f} s simulated, {last['steps']} steps")
+
+
+def plot_scene(res: dict, path: Path) -> None:
+    """Where a scene's time goes: wall time per simulated second by stage group (stacked), and
+    the liquid and bubble counts, against the simulated time."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    iv = scene_intervals(res)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11.0, 4.2))
+    if iv:
+        left = [r["t0"] for r in iv]
+        width = [r["t1"] - r["t0"] for r in iv]
+        bottom = [0.0] * len(iv)
+        for g, _ in SCENE_GROUPS:
+            h = [r["groups"][g] / max(w, 1e-12) for r, w in zip(iv, width)]
+            ax.bar(left, h, width=width, bottom=bottom, align="edge", label=g, edgecolor="none")
+            bottom = [b + x for b, x in zip(bottom, h)]
+        total = [r["wall_s"] / max(w, 1e-12) for r, w in zip(iv, width)]
+        ax.step(left + [iv[-1]["t1"]], total + [total[-1]], where="post", color="k", lw=1, label="all (wall)")
+        ends = [r["t1"] for r in iv]
+        bx.plot(ends, [r["n_liquid"] for r in iv], "o-", label="liquid particles")
+        bx.plot(ends, [r["n_bubbles"] for r in iv], "s-", label="bubbles")
+        cx = bx.twinx()
+        cx.plot(ends, [row["wall_s"] / 60.0 for row in res["rows"]], "k--", label="wall time (right)")
+        cx.set_ylabel("wall time since the start [min]")
+        cx.set_ylim(bottom=0)
+        cx.legend(loc="lower right")
+    name = res.get("scene", "scene") + (" (preview)" if res.get("preview") else "")
+    ax.set_xlabel("simulated time [s]")
+    ax.set_ylabel("wall seconds per simulated second")
+    ax.set_title(f"{name}: where the time goes, {res.get('threads', '?')} threads")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.grid(True, alpha=0.3)
+    bx.set_xlabel("simulated time [s]")
+    bx.set_ylabel("count")
+    bx.set_title(f"{name}: liquid particles and bubbles")
+    bx.grid(True, alpha=0.3)
+    bx.legend(loc="upper left")
+    fig.tight_layout()
+    from froth.frames import write_atomic
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=120)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())
+
+
 # Fluid particle counts a benchmark run may have: below MIN_SIZE the block is a few particles
 # across, above MAX_SIZE one run takes more memory and time than a benchmark should.
 MIN_SIZE, MAX_SIZE, MAX_SIZES = 1000, 2_000_000, 16
@@ -255,7 +349,10 @@ def main(args) -> int:
         return 0
     if args.scene:
         res = run_scene(args.scene, args.preview, args.until, args.threads, args.every)
+        print_scene_table(res)
         _write_json(target, res)
+        if getattr(args, "plot", None):
+            plot_scene(res, Path(args.plot))
         return 0
     sizes = args.sizes if isinstance(args.sizes, list) else parse_sizes(args.sizes)
     flow = float(getattr(args, "flow_time", 0.0) or 0.0)

@@ -187,7 +187,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--repeats", type=_whole(1, 100, "repeats"), default=1, help="alternating repeats per size, 1 to 100")
     b.add_argument("--no-peer", action="store_true", help="do not run SPlisHSPlasH")
     b.add_argument("--json", type=path, help="also write the results to this JSON file")
-    b.add_argument("--plot", type=path, help="with --sizes: also draw the cost per particle-step of both programs against the count (PNG)")
+    b.add_argument("--plot", type=path, help="also draw a PNG: with --sizes the cost per particle-step of both programs against the count; with --scene where the time goes over the run")
     b.add_argument("--scene", type=_text("a scene name or file"), help="instead: profile this scene (name or file), stage by stage, no frames written")
     b.add_argument("--preview", action="store_true", help="with --scene: the preview resolution")
     b.add_argument("--until", type=seconds, help="with --scene: simulate until this time [s]")
