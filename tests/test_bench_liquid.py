@@ -52,6 +52,12 @@ def test_scene_profile_prints_the_stage_table_and_draws_the_time_plot(tmp_path, 
         # The stage timers cover the step; the rest is the loop and the counters' reads.
         assert 0.5 * r["wall_s"] < staged <= r["wall_s"] * 1.001, (staged, r["wall_s"])
         assert r["steps"] >= 1
+        # A solve with nothing compressed takes no iteration (the stream's first particles);
+        # none reaches the limit (200) in the pour's first steps.
+        assert 0.0 <= r["iterations"]["density_iterations"] < 200.0
+        assert 0.0 <= r["iterations"]["divergence_iterations"] < 200.0
+    # Once liquid gathers in the mug the solves iterate.
+    assert iv[-1]["iterations"]["density_iterations"] > 0.0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = capsys.readouterr().out
     assert "| 0.04-0.06 |" in text and "total:" in text

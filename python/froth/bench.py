@@ -113,11 +113,14 @@ def run_scene(ref: str, preview: bool, until: float | None, threads: int, every:
     rows = []
     t0 = time.perf_counter()
     next_report = every
+    density_its = divergence_its = 0
     while world.time < t_end - 1e-12:
         # The scene's own steps (only the last is cut to land on the end): reports come after the
         # first step past each report time, so an interval shorter than a step reports every step
         # instead of making the steps that short.
         world.step(t_end - world.time)
+        density_its += world.density_iterations
+        divergence_its += world.divergence_iterations
         if world.time >= next_report - 1e-12 or world.time >= t_end - 1e-12:
             next_report = every * (math.floor((world.time + 1e-12) / every) + 1)
             row = {
@@ -127,6 +130,9 @@ def run_scene(ref: str, preview: bool, until: float | None, threads: int, every:
                 "n_liquid": world.n_liquid,
                 "n_bubbles": world.n_bubbles,
                 "bubble_substeps": world.bubble_substeps,
+                # The pressure solves' iterations summed over the steps so far.
+                "density_iterations": density_its,
+                "divergence_iterations": divergence_its,
                 "timings": world.timings(),
             }
             rows.append(row)
@@ -153,14 +159,20 @@ SCENE_GROUPS = (
 def scene_intervals(res: dict) -> list[dict]:
     """Per report interval of a scene profile: its simulated span, wall time, steps, the counts
     at its end and the wall time of each stage group."""
-    out, prev = [], {"time": 0.0, "wall_s": 0.0, "steps": 0, "timings": {}}
+    out, prev = [], {"time": 0.0, "wall_s": 0.0, "steps": 0, "timings": {}, "density_iterations": 0,
+                     "divergence_iterations": 0}
     for row in res["rows"]:
         t0, t1 = prev["timings"], row["timings"]
         groups = {g: sum(t1.get(f"stage.{s}", 0.0) - t0.get(f"stage.{s}", 0.0) for s in stages)
                   for g, stages in SCENE_GROUPS}
+        steps = max(row["steps"] - prev["steps"], 1)
+        # Iterations a step of each solve over the interval (None in files from before they
+        # were recorded).
+        its = {k: (row[k] - prev.get(k, 0)) / steps if k in row else None
+               for k in ("density_iterations", "divergence_iterations")}
         out.append({"t0": prev["time"], "t1": row["time"], "wall_s": row["wall_s"] - prev["wall_s"],
                     "steps": row["steps"] - prev["steps"], "n_liquid": row["n_liquid"],
-                    "n_bubbles": row["n_bubbles"], "groups": groups})
+                    "n_bubbles": row["n_bubbles"], "groups": groups, "iterations": its})
         prev = row
     return out
 
@@ -170,12 +182,15 @@ def print_scene_table(res: dict) -> None:
     each stage group."""
     iv = scene_intervals(res)
     names = [g for g, _ in SCENE_GROUPS]
-    print("\n| t [s] | wall [s] | steps | ms/step | liquid | bubbles | " + " | ".join(names) + " |")
-    print("|---|---|---|---|---|---|" + "---|" * len(names))
+    print("\n| t [s] | wall [s] | steps | ms/step | iterations a step (density + divergence) | liquid | bubbles | "
+          + " | ".join(names) + " |")
+    print("|---|---|---|---|---|---|---|" + "---|" * len(names))
     for r in iv:
         ms = 1e3 * r["wall_s"] / max(r["steps"], 1)
         shares = " | ".join(f"{100 * r['groups'][g] / max(r['wall_s'], 1e-12):.0f} %" for g in names)
-        print(f"| {r['t0']:.2f}-{r['t1']:.2f} | {r['wall_s']:.1f} | {r['steps']} | {ms:.1f} | {r['n_liquid']:,} | "
+        d, v = r["iterations"]["density_iterations"], r["iterations"]["divergence_iterations"]
+        its = f"{d:.2f} + {v:.2f}" if d is not None and v is not None else "-"
+        print(f"| {r['t0']:.2f}-{r['t1']:.2f} | {r['wall_s']:.1f} | {r['steps']} | {ms:.1f} | {its} | {r['n_liquid']:,} | "
               f"{r['n_bubbles']:,} | {shares} |")
     if res["rows"]:
         last = res["rows"][-1]
