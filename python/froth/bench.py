@@ -237,13 +237,10 @@ def plot_scene(res: dict, path: Path) -> None:
     bx.grid(True, alpha=0.3)
     bx.legend(loc="upper left")
     fig.tight_layout()
-    from froth.frames import write_atomic
-    import io
+    from froth.plot import save_png
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)
+    save_png(fig, path, dpi=120)
     plt.close(fig)
-    write_atomic(path, buf.getvalue())
 
 
 # Fluid particle counts a benchmark run may have: below MIN_SIZE the block is a few particles
@@ -326,13 +323,10 @@ def plot_scaling(results: list[dict], spans, path: Path) -> None:
         ax.grid(True, alpha=0.3)
         ax.legend()
     fig.tight_layout()
-    from froth.frames import write_atomic
-    import io
+    from froth.plot import save_png
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=120)
+    save_png(fig, path, dpi=120)
     plt.close(fig)
-    write_atomic(path, buf.getvalue())
 
 
 def _print_table(results: list[dict], spans) -> None:

@@ -152,7 +152,7 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
         fig, ax = plt.subplots(figsize=(6, 4), dpi=110)
         draw(ax, st, levels, sizes)
         fig.tight_layout()
-        written.append(_save(fig, out_dir / f"{name}.png"))
+        written.append(save_png(fig, out_dir / f"{name}.png"))
         plt.close(fig)
     fig, axs = plt.subplots(2, 2, figsize=(12, 8), dpi=110)
     for ax, (_, draw) in zip(axs.flat, PANELS):
@@ -160,15 +160,15 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
     # A folder name of bytes that are not UTF-8 (surrogate escapes) is drawn with U+FFFD for them.
     fig.suptitle(os.fsencode(run_dir.resolve().name).decode("utf-8", "replace"))
     fig.tight_layout()
-    written.append(_save(fig, out_dir / "summary.png"))
+    written.append(save_png(fig, out_dir / "summary.png"))
     plt.close(fig)
     return written
 
 
-def _save(fig, path: Path) -> Path:
-    """Saves atomically (`write_atomic`): drawn in memory, then a temporary file in the same
-    folder, then a rename."""
+def save_png(fig, path: Path, dpi: float | None = None) -> Path:
+    """Saves `fig` as a PNG atomically (`write_atomic`): drawn in memory, then a temporary file
+    in the same folder, then a rename."""
     buf = io.BytesIO()
-    fig.savefig(buf, format="png")
+    fig.savefig(buf, format="png", dpi=dpi)
     write_atomic(path, buf.getvalue())
     return path

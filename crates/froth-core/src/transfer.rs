@@ -52,16 +52,18 @@ pub fn neighbours(
     weights.resize(nb.total(), 0.0);
     let nb: &NeighborList = nb;
     nb.rows_mut(weights)
-        .into_par_iter().enumerate().for_each(|(c, row)| {
-        for (w, &b) in row.iter_mut().zip(nb.of(c)) {
-            let d = at[c] - liquid_x[b as usize];
-            *w = if d.dot(side[c]) > 0.0 {
-                0.0
-            } else {
-                volume * kernel.w(d.length())
-            };
-        }
-    });
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(c, row)| {
+            for (w, &b) in row.iter_mut().zip(nb.of(c)) {
+                let d = at[c] - liquid_x[b as usize];
+                *w = if d.dot(side[c]) > 0.0 {
+                    0.0
+                } else {
+                    volume * kernel.w(d.length())
+                };
+            }
+        });
 }
 
 impl Liquid<'_> {

@@ -189,7 +189,10 @@ impl Grid {
     /// domain cost more than the particles themselves).
     pub fn build(&mut self, positions: &[DVec3]) {
         let n = positions.len();
-        assert!(n < u32::MAX as usize, "too many particles for the grid's u32 indices");
+        assert!(
+            n < u32::MAX as usize,
+            "too many particles for the grid's u32 indices"
+        );
         let mut keys = std::mem::take(&mut self.keys);
         positions
             .par_iter()
@@ -317,7 +320,12 @@ impl Candidates {
         let r2 = radius * radius;
         let n = self.j.len();
         self.inside.resize(n, 0);
-        for (((m, &px), &py), &pz) in self.inside.iter_mut().zip(&self.x).zip(&self.y).zip(&self.z)
+        for (((m, &px), &py), &pz) in self
+            .inside
+            .iter_mut()
+            .zip(&self.x)
+            .zip(&self.y)
+            .zip(&self.z)
         {
             let (dx, dy, dz) = (x.x - px, x.y - py, x.z - pz);
             *m = (dx * dx + dy * dy + dz * dz < r2) as u8;
@@ -369,7 +377,10 @@ impl NeighborList {
     }
     /// `data` (one value per entry, `total()` long) split into the lists' rows.
     pub fn rows_mut<'a, T>(&self, data: &'a mut [T]) -> Vec<&'a mut [T]> {
-        split_rows(data, (0..self.len()).map(|i| (self.start[i + 1] - self.start[i]) as usize))
+        split_rows(
+            data,
+            (0..self.len()).map(|i| (self.start[i + 1] - self.start[i]) as usize),
+        )
     }
 
     /// Fills the lists of `queries` against the set in `grid` (built from `set_positions`).

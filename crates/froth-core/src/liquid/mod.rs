@@ -516,7 +516,7 @@ pub fn density_and_factor(
             *rho = volume * t.kernel_sum[i] + c.psi;
             let denom = g_all.length_squared() + t.grad_square_sum[i];
             *a = if denom > 1e-9 / h2 { 1.0 / denom } else { 0.0 };
-            *nn = (t.fluid_nb.start[i + 1] - t.fluid_nb.start[i]) + (c.psi * full).round() as u32;
+            *nn = t.fluid_nb.of(i).len() as u32 + (c.psi * full).round() as u32;
         });
 }
 
