@@ -87,6 +87,50 @@ impl Kernel {
         }
     }
 
+    /// W and (dW/dr)/r at the squared distance `r2` together, bit for bit what
+    /// `w(r2.sqrt())` and `grad_over_r(r2)` give, with one square root and no branch on the
+    /// distance (the inner and outer pieces are both evaluated and one selected: neighbours fall
+    /// on either side of q = 1/2 in no pattern a branch predictor can learn; the choice of
+    /// kernel is the same for every pair and predicted).
+    #[inline(always)]
+    pub fn w_and_grad_over_r(&self, r2: f64) -> (f64, f64) {
+        match self.kind {
+            KernelKind::CubicSpline => self.cubic_pair(r2),
+            KernelKind::Wendland => self.wendland_pair(r2),
+        }
+    }
+
+    #[inline(always)]
+    fn cubic_pair(&self, r2: f64) -> (f64, f64) {
+        let rl = r2.sqrt();
+        let q = rl * self.inv_h;
+        let inner = q <= 0.5;
+        let q2 = q * q;
+        let f = 1.0 - q;
+        let w_in = self.norm * (6.0 * q2 * q - 6.0 * q2 + 1.0);
+        let w_out = self.norm * 2.0 * f * f * f;
+        let w = if inner { w_in } else { w_out };
+        let w = if q <= 1.0 { w } else { 0.0 };
+        let g_in = q * (3.0 * q - 2.0);
+        let g_out = -(1.0 - q) * (1.0 - q);
+        let g = self.grad_norm * (if inner { g_in } else { g_out }) / (rl * self.h);
+        let g = if r2 <= 1e-24 || q > 1.0 { 0.0 } else { g };
+        (w, g)
+    }
+
+    #[inline(always)]
+    fn wendland_pair(&self, r2: f64) -> (f64, f64) {
+        let rl = r2.sqrt();
+        let q = rl * self.inv_h;
+        let f = 1.0 - q;
+        let f2 = f * f;
+        let w = self.norm * f2 * f2 * (1.0 + 4.0 * q);
+        let w = if q <= 1.0 { w } else { 0.0 };
+        let g = self.grad_norm * (-20.0 * q * f * f * f) / (rl * self.h);
+        let g = if r2 <= 1e-24 || q > 1.0 { 0.0 } else { g };
+        (w, g)
+    }
+
     /// Gradient with respect to x_i of W(x_i - x_j), given `r = x_i - x_j`.
     #[inline]
     pub fn grad(&self, r: DVec3) -> DVec3 {
@@ -147,6 +191,22 @@ mod tests {
             }
         }
         s * dx * dx * dx
+    }
+
+    /// The fused, branch-free evaluation gives exactly the separate functions' values.
+    #[test]
+    fn fused_pair_evaluation_is_exact() {
+        for kind in [KernelKind::CubicSpline, KernelKind::Wendland] {
+            let k = Kernel::new(kind, 0.037);
+            for i in 0..=5000 {
+                let r = 0.04 * i as f64 / 5000.0;
+                for r2 in [r * r, r * r * (1.0 + 1e-12), 0.0, 1e-25] {
+                    let (w, g) = k.w_and_grad_over_r(r2);
+                    assert_eq!(w.to_bits(), k.w(r2.sqrt()).to_bits(), "{kind:?} r2 {r2}");
+                    assert_eq!(g.to_bits(), k.grad_over_r(r2).to_bits(), "{kind:?} r2 {r2}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -288,7 +288,6 @@ struct Candidates {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
-    inside: Vec<u8>,
 }
 
 impl Candidates {
@@ -313,30 +312,54 @@ impl Candidates {
     }
 
     /// Appends to `out` every candidate `j != skip` within `radius` of `x`, in candidate order
-    /// (the cells' order of `Grid::for_each_candidate`). The test is one vectorisable pass; the compaction
-    /// after it is branch-free: about one candidate in six is a neighbour, in no pattern a
-    /// branch predictor can learn.
-    fn collect(&mut self, x: DVec3, radius: f64, skip: usize, out: &mut Vec<u32>) {
+    /// (the cells' order of `Grid::for_each_candidate`). With `offsets`, also fills it with
+    /// x - x_j of the neighbours this call appends, in their order (the same subtraction the
+    /// distance test made, so a caller's pair terms need not load the positions again).
+    ///
+    /// The test runs over the columns in blocks of 64 candidates, each making a bit mask; the
+    /// kept candidates are then read off the mask's set bits. About one candidate in six is a
+    /// neighbour, in no pattern a branch predictor can learn: a branch on each test spent most
+    /// of the search in mispredictions, and a branch-free compaction that wrote every candidate
+    /// and advanced over the kept ones still cost a store and an update per candidate.
+    fn collect(
+        &mut self,
+        x: DVec3,
+        radius: f64,
+        skip: usize,
+        out: &mut Vec<u32>,
+        mut offsets: Option<&mut Vec<DVec3>>,
+    ) {
         let r2 = radius * radius;
         let n = self.j.len();
-        self.inside.resize(n, 0);
-        for (((m, &px), &py), &pz) in self
-            .inside
-            .iter_mut()
-            .zip(&self.x)
-            .zip(&self.y)
-            .zip(&self.z)
-        {
-            let (dx, dy, dz) = (x.x - px, x.y - py, x.z - pz);
-            *m = (dx * dx + dy * dy + dz * dz < r2) as u8;
+        if let Some(d) = offsets.as_mut() {
+            d.clear();
         }
-        let mut len = out.len();
-        out.resize(len + n, 0);
-        for (&j, &m) in self.j.iter().zip(&self.inside) {
-            out[len] = j;
-            len += (m != 0 && j as usize != skip) as usize;
+        let (cx, cy, cz) = (&self.x[..n], &self.y[..n], &self.z[..n]);
+        for blk in (0..n).step_by(64) {
+            let end = (blk + 64).min(n);
+            let mut mask = 0u64;
+            for (b, ((&px, &py), &pz)) in cx[blk..end]
+                .iter()
+                .zip(&cy[blk..end])
+                .zip(&cz[blk..end])
+                .enumerate()
+            {
+                let (dx, dy, dz) = (x.x - px, x.y - py, x.z - pz);
+                mask |= ((dx * dx + dy * dy + dz * dz < r2) as u64) << b;
+            }
+            while mask != 0 {
+                let k = blk + mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let j = self.j[k];
+                if j as usize == skip {
+                    continue;
+                }
+                out.push(j);
+                if let Some(d) = offsets.as_mut() {
+                    d.push(DVec3::new(x.x - cx[k], x.y - cy[k], x.z - cz[k]));
+                }
+            }
         }
-        out.truncate(len);
     }
 }
 
@@ -393,45 +416,148 @@ impl NeighborList {
         radius: f64,
         same_set: bool,
     ) {
+        self.build_impl(
+            queries,
+            grid,
+            set_positions,
+            radius,
+            same_set,
+            None::<&mut RowData<'_, (), NoRow>>,
+        );
+    }
+
+    /// `build`, and in the same traversal, while each row's candidates are in cache, `row(i,
+    /// nb, d, out)` for every query i: `nb` its neighbours, `d` the offsets x_i - x_j in the
+    /// same order, `out` its row of `pair_data` (one f32 a neighbour, which `row` fills). Its
+    /// return value goes to `per_query[i]`. Fusing the per-pair work a caller needs anyway
+    /// (kernel values and gradients) into the search saves a second pass that would load
+    /// every neighbour's position again.
+    #[allow(clippy::too_many_arguments)]
+    pub fn build_with<Q, F>(
+        &mut self,
+        queries: &[DVec3],
+        grid: &Grid,
+        set_positions: &[DVec3],
+        radius: f64,
+        same_set: bool,
+        pair_data: &mut Vec<f32>,
+        per_query: &mut Vec<Q>,
+        row: F,
+    ) where
+        Q: Send + Sync + Copy + Default,
+        F: Fn(usize, &[u32], &[DVec3], &mut [f32]) -> Q + Sync,
+    {
+        let mut data = RowData {
+            pair_data,
+            per_query,
+            row,
+        };
+        self.build_impl(
+            queries,
+            grid,
+            set_positions,
+            radius,
+            same_set,
+            Some(&mut data),
+        );
+    }
+
+    fn build_impl<Q, F>(
+        &mut self,
+        queries: &[DVec3],
+        grid: &Grid,
+        set_positions: &[DVec3],
+        radius: f64,
+        same_set: bool,
+        mut data: Option<&mut RowData<'_, Q, F>>,
+    ) where
+        Q: Send + Sync + Copy + Default,
+        F: Fn(usize, &[u32], &[DVec3], &mut [f32]) -> Q + Sync,
+    {
         assert!(
             radius <= grid.cell_size() * (1.0 + 1e-12),
             "search radius exceeds the cell size"
         );
         let n = queries.len();
+        let row = data.as_ref().map(|d| &d.row);
         // One traversal: chunks of queries fill their own buffers in parallel (one allocation
         // a chunk), which are then copied into place in parallel. (Counting first and filling
         // after took two traversals of the cells.)
         const CHUNK: usize = 512;
-        let parts: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(CHUNK))
+        let parts: Vec<Part<Q>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                let mut ends = Vec::with_capacity(range.len());
-                let mut idx = Vec::new();
+                let mut part = Part {
+                    ends: Vec::with_capacity(range.len()),
+                    ..Default::default()
+                };
                 let mut near = Candidates::default();
+                let mut d = Vec::new();
                 for i in range {
                     let skip = if same_set { i } else { usize::MAX };
                     near.gather(grid, queries[i], set_positions);
-                    near.collect(queries[i], radius, skip, &mut idx);
-                    ends.push(idx.len() as u32);
+                    let a = part.idx.len();
+                    match row {
+                        None => near.collect(queries[i], radius, skip, &mut part.idx, None),
+                        Some(f) => {
+                            near.collect(queries[i], radius, skip, &mut part.idx, Some(&mut d));
+                            let b = part.idx.len();
+                            part.pair.resize(b, 0.0);
+                            let q = f(i, &part.idx[a..b], &d, &mut part.pair[a..b]);
+                            part.query.push(q);
+                        }
+                    }
+                    part.ends.push(part.idx.len() as u32);
                 }
-                (ends, idx)
+                part
             })
             .collect();
         self.start.clear();
         self.start.reserve(n + 1);
         self.start.push(0);
         let mut base = 0u32;
-        for (ends, idx) in &parts {
-            self.start.extend(ends.iter().map(|e| base + e));
-            base += idx.len() as u32;
+        for part in &parts {
+            self.start.extend(part.ends.iter().map(|e| base + e));
+            base += part.idx.len() as u32;
         }
         self.index.resize(base as usize, 0);
-        split_rows(&mut self.index, parts.iter().map(|(_, idx)| idx.len()))
+        split_rows(&mut self.index, parts.iter().map(|p| p.idx.len()))
             .into_par_iter()
             .zip(parts.par_iter())
-            .for_each(|(slot, (_, idx))| slot.copy_from_slice(idx));
+            .for_each(|(slot, p)| slot.copy_from_slice(&p.idx));
+        if let Some(data) = data.as_mut() {
+            data.pair_data.resize(base as usize, 0.0);
+            split_rows(data.pair_data, parts.iter().map(|p| p.pair.len()))
+                .into_par_iter()
+                .zip(parts.par_iter())
+                .for_each(|(slot, p)| slot.copy_from_slice(&p.pair));
+            data.per_query.resize(n, Q::default());
+            data.per_query
+                .par_chunks_mut(CHUNK)
+                .zip(parts.par_iter())
+                .for_each(|(slot, p)| slot.copy_from_slice(&p.query));
+        }
     }
+}
+
+/// What `build_with` fills besides the lists.
+struct RowData<'a, Q, F> {
+    pair_data: &'a mut Vec<f32>,
+    per_query: &'a mut Vec<Q>,
+    row: F,
+}
+
+/// The row callback of a plain `build` (never called).
+type NoRow = fn(usize, &[u32], &[DVec3], &mut [f32]);
+
+/// One chunk's rows, made in parallel and copied into place after.
+#[derive(Default)]
+struct Part<Q> {
+    ends: Vec<u32>,
+    idx: Vec<u32>,
+    pair: Vec<f32>,
+    query: Vec<Q>,
 }
 
 /// O(N^2) oracle: the sorted neighbour indices of each query.
@@ -508,6 +634,64 @@ mod tests {
         assert!(
             total > 3000 * 5,
             "test should exercise many pairs, got {total}"
+        );
+    }
+
+    /// `build_with` makes the same lists as `build`, hands each row its exact offsets, and puts
+    /// the row's pair data and per-query value in place, for any thread count.
+    #[test]
+    fn build_with_fills_rows_in_place() {
+        let (lo, hi) = (DVec3::ZERO, DVec3::new(1.0, 0.7, 0.4));
+        let pts = lcg_points(3000, 11, lo, hi);
+        let radius = 0.08;
+        let mut grid = Grid::new(lo, hi, radius).unwrap();
+        grid.build(&pts);
+        let mut plain = NeighborList::default();
+        plain.build(&pts, &grid, &pts, radius, true);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let (mut nl, mut data, mut per) = (NeighborList::default(), vec![], vec![]);
+                nl.build_with(
+                    &pts,
+                    &grid,
+                    &pts,
+                    radius,
+                    true,
+                    &mut data,
+                    &mut per,
+                    |i, nb: &[u32], d: &[DVec3], row: &mut [f32]| {
+                        assert_eq!(
+                            (nb.len(), d.len(), row.len()),
+                            (nb.len(), nb.len(), nb.len())
+                        );
+                        for ((&j, &dij), slot) in nb.iter().zip(d).zip(row.iter_mut()) {
+                            assert_eq!(dij, pts[i] - pts[j as usize]);
+                            *slot = (i * 10_000 + j as usize) as f32;
+                        }
+                        (i as u32, nb.len() as u32)
+                    },
+                );
+                (nl, data, per)
+            })
+        };
+        let (nl, data, per) = run(1);
+        assert_eq!((&nl.start, &nl.index), (&plain.start, &plain.index));
+        assert_eq!(data.len(), nl.total());
+        for i in 0..pts.len() {
+            assert_eq!(per[i], (i as u32, nl.of(i).len() as u32));
+            let (a, b) = (nl.start[i] as usize, nl.start[i + 1] as usize);
+            for (k, &j) in (a..b).zip(nl.of(i)) {
+                assert_eq!(data[k], (i * 10_000 + j as usize) as f32);
+            }
+        }
+        let (nl4, data4, per4) = run(4);
+        assert_eq!(
+            (&nl4.start, &nl4.index, &data4, &per4),
+            (&nl.start, &nl.index, &data, &per)
         );
     }
 

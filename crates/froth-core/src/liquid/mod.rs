@@ -94,10 +94,8 @@ pub struct Topology {
     pub pair_grad: Vec<f32>,
     /// G_i = sum_j V0 grad W_ij over each particle's liquid neighbours.
     pub grad_sum: Vec<DVec3>,
-    /// W(0) + sum_j W_ij over each particle's liquid neighbours [1/m^3].
-    pub kernel_sum: Vec<f64>,
-    /// sum_j |V0 grad W_ij|^2 over each particle's liquid neighbours [1/m^2].
-    pub grad_square_sum: Vec<f64>,
+    /// The sums the density and the DFSPH factor need, per particle.
+    pub sums: Vec<PairSums>,
     /// What the solids contribute at each particle this step.
     pub contact: Vec<Contact>,
 }
@@ -140,8 +138,7 @@ impl Liquid {
                 fluid_nb: NeighborList::default(),
                 pair_grad: Vec::new(),
                 grad_sum: Vec::new(),
-                kernel_sum: Vec::new(),
-                grad_square_sum: Vec::new(),
+                sums: Vec::new(),
                 contact: Vec::new(),
             },
             scratch: Scratch::default(),
@@ -179,9 +176,7 @@ impl Liquid {
             p.permute(&perm);
             t.grid.assume_sorted();
         }
-        let h = res.support();
-        t.fluid_nb.build(&p.x, &t.grid, &p.x, h, true);
-        pair_gradients(&res.kernel, &p.x, res.volume, t);
+        build_neighbourhood(&res.kernel, &p.x, res.volume, res.support(), t);
         self.scratch.resize(p.len());
         t.contact.resize(p.len(), Default::default());
         compute_contacts(&p.x, solids, &mut t.contact);
@@ -387,50 +382,75 @@ pub struct Ctx<'a> {
     pub full_neighbors: f64,
 }
 
-/// Fills the topology's per-pair and per-particle sums in one pass over its neighbour pairs:
-/// `pair_grad` with V0 (dW/dr)/r for every pair (rows in the order of the list), `grad_sum`
-/// with each particle's G_i = sum_j V0 grad W_ij (summed in `pair_sum`'s order), and what the
-/// density and the DFSPH factor need, `kernel_sum` and `grad_square_sum` (one pass instead of
-/// a second one over the pairs, each of which costs the distance and the positions' loads).
-pub fn pair_gradients(kernel: &Kernel, x: &[DVec3], volume: f64, t: &mut Topology) {
+/// Per-particle sums over the liquid neighbours, made with the neighbour lists.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairSums {
+    /// G_i = sum_j V0 grad W_ij.
+    pub grad: DVec3,
+    /// W(0) + sum_j W_ij [1/m^3].
+    pub kernel: f64,
+    /// sum_j |V0 grad W_ij|^2 [1/m^2].
+    pub grad_square: f64,
+}
+
+/// Stage 1: the neighbour lists of the current positions, and in the same traversal the
+/// topology's per-pair and per-particle sums: `pair_grad` with V0 (dW/dr)/r for every pair
+/// (rows in the order of the list), `grad_sum` with each particle's G_i (summed in
+/// `pair_sum`'s order), and what the density and the DFSPH factor need (`sums`). Made while
+/// each query's candidates are in cache, from the offsets the distance test computed: a
+/// separate pass over the pairs cost the positions' loads and the distances again.
+pub fn build_neighbourhood(kernel: &Kernel, x: &[DVec3], volume: f64, h: f64, t: &mut Topology) {
     let Topology {
-        fluid_nb: nb,
-        pair_grad: scales,
+        grid,
+        fluid_nb,
+        pair_grad,
         grad_sum,
-        kernel_sum,
-        grad_square_sum,
+        sums,
         ..
     } = t;
-    let n = nb.len();
-    scales.resize(nb.total(), 0.0);
-    grad_sum.resize(n, DVec3::ZERO);
-    kernel_sum.resize(n, 0.0);
-    grad_square_sum.resize(n, 0.0);
-    let nb: &NeighborList = nb;
-    nb.rows_mut(scales)
-        .into_par_iter()
-        .zip(grad_sum.par_iter_mut())
-        .zip(kernel_sum.par_iter_mut())
-        .zip(grad_square_sum.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (((row, g_sum), w_sum), sq_sum))| {
-            let xi = x[i];
-            let tail = row.len() / 4 * 4;
-            let mut acc = [DVec3::ZERO; 4];
-            let (mut w, mut sq) = (kernel.w_zero(), 0.0);
-            for (q, (slot, &j)) in row.iter_mut().zip(nb.of(i)).enumerate() {
-                let xj = x[j as usize];
-                let r2 = (xi - xj).length_squared();
-                *slot = (kernel.grad_over_r(r2) * volume) as f32;
-                let g = pair_grad(xi, xj, *slot);
-                acc[if q < tail { q % 4 } else { 0 }] += g;
-                w += kernel.w(r2.sqrt());
-                sq += g.length_squared();
-            }
-            *g_sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-            *w_sum = w;
-            *sq_sum = sq;
-        });
+    fluid_nb.build_with(x, grid, x, h, true, pair_grad, sums, |_, _, d, row| {
+        pair_row_sums(kernel, volume, d, row)
+    });
+    grad_sum.resize(x.len(), DVec3::ZERO);
+    let sums: &[PairSums] = sums;
+    grad_sum
+        .par_iter_mut()
+        .zip(sums.par_iter())
+        .for_each(|(g, s)| *g = s.grad);
+}
+
+/// One particle's pair scales V0 (dW/dr)/r into `row` and its sums, from the offsets
+/// x_i - x_j of its neighbours.
+#[inline]
+fn pair_row_sums(kernel: &Kernel, volume: f64, d: &[DVec3], row: &mut [f32]) -> PairSums {
+    // G_i in `pair_sum`'s four interleaved partial sums (the tail in the first), each its own
+    // variable: an array indexed by the pair's position was kept on the stack.
+    let (mut w, mut sq) = (kernel.w_zero(), 0.0);
+    let mut pair = |slot: &mut f32, dij: DVec3| -> DVec3 {
+        let (wij, g_over_r) = kernel.w_and_grad_over_r(dij.length_squared());
+        *slot = (g_over_r * volume) as f32;
+        let g = dij * *slot as f64;
+        w += wij;
+        sq += g.length_squared();
+        g
+    };
+    let (mut a0, mut a1, mut a2, mut a3) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+    let mut rows = row.chunks_exact_mut(4);
+    let mut ds = d.chunks_exact(4);
+    for (r4, d4) in (&mut rows).zip(&mut ds) {
+        a0 += pair(&mut r4[0], d4[0]);
+        a1 += pair(&mut r4[1], d4[1]);
+        a2 += pair(&mut r4[2], d4[2]);
+        a3 += pair(&mut r4[3], d4[3]);
+    }
+    for (slot, &dij) in rows.into_remainder().iter_mut().zip(ds.remainder()) {
+        a0 += pair(slot, dij);
+    }
+    PairSums {
+        grad: (a0 + a1) + (a2 + a3),
+        kernel: w,
+        grad_square: sq,
+    }
 }
 
 /// A pair's V0 grad W_ij from the positions and its stored scale V0 (dW/dr)/r.
@@ -494,7 +514,7 @@ pub fn compute_contacts(x: &[DVec3], solids: &Solids, contact: &mut [Contact]) {
 }
 
 /// rho~_i = V0 (W(0) + sum_j W_ij) + Psi_i, and the DFSPH factor alpha_i, from the pair sums
-/// of `pair_gradients` and the solids' contributions.
+/// of `build_neighbourhood` and the solids' contributions.
 pub fn density_and_factor(
     t: &Topology,
     res: &Resolution,
@@ -513,8 +533,8 @@ pub fn density_and_factor(
             let c = &t.contact[i];
             // Diagonal of the pressure system: d rho~*_i / d p^_i = -dt^2 (|G_f + G_b|^2 + sum_j |V0 grad W_ij|^2).
             let g_all = t.grad_sum[i] + c.grad;
-            *rho = volume * t.kernel_sum[i] + c.psi;
-            let denom = g_all.length_squared() + t.grad_square_sum[i];
+            *rho = volume * t.sums[i].kernel + c.psi;
+            let denom = g_all.length_squared() + t.sums[i].grad_square;
             *a = if denom > 1e-9 / h2 { 1.0 / denom } else { 0.0 };
             *nn = t.fluid_nb.of(i).len() as u32 + (c.psi * full).round() as u32;
         });

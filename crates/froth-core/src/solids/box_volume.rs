@@ -144,6 +144,12 @@ impl OctantTable {
             let ax = if corner & 1 == 0 { lo.x } else { hi.x };
             let ay = if corner & 2 == 0 { lo.y } else { hi.y };
             let az = if corner & 4 == 0 { lo.z } else { hi.z };
+            // An octant that starts a support or more away is empty: O and its gradient are
+            // exactly zero there (the tables' last nodes), so skipping it changes nothing. Near
+            // one wall of a tank seven of the eight corners of each box are such.
+            if ax >= h || ay >= h || az >= h {
+                continue;
+            }
             let sign = if (corner as u32).count_ones() % 2 == 0 {
                 1.0
             } else {
@@ -162,6 +168,54 @@ impl OctantTable {
 mod tests {
     use super::*;
     use crate::kernel::KernelKind;
+
+    /// The corners a support away are skipped: the result must be the full eight-corner sum.
+    #[test]
+    fn skipped_corners_change_nothing() {
+        let k = Kernel::new(KernelKind::CubicSpline, 0.04);
+        let t = OctantTable::new(&k);
+        let all_corners = |p: DVec3, min: DVec3, max: DVec3| -> (f64, DVec3) {
+            let (lo, hi) = (min - p, max - p);
+            let (mut v, mut g) = (0.0, DVec3::ZERO);
+            for corner in 0..8 {
+                let ax = if corner & 1 == 0 { lo.x } else { hi.x };
+                let ay = if corner & 2 == 0 { lo.y } else { hi.y };
+                let az = if corner & 4 == 0 { lo.z } else { hi.z };
+                let sign = if (corner as u32).count_ones() % 2 == 0 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let (o, d) = t.octant(ax, ay, az);
+                v += sign * o;
+                g -= sign * d;
+            }
+            (v, g)
+        };
+        let (min, max) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.5, 0.3));
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut near = 0;
+        for _ in 0..20000 {
+            let p = DVec3::new(rnd() * 1.1 - 0.05, rnd() * 0.6 - 0.05, rnd() * 0.4 - 0.05);
+            let (v, g) = t.box_volume(p, min, max);
+            let (lo, hi) = (min - p, max - p);
+            let reach = lo.x < 0.04 && lo.y < 0.04 && lo.z < 0.04;
+            let reach = reach && hi.x > -0.04 && hi.y > -0.04 && hi.z > -0.04;
+            if reach {
+                near += 1;
+                let (va, ga) = all_corners(p, min, max);
+                assert_eq!(v.to_bits(), va.to_bits(), "{p}");
+                assert!(g == ga, "{p}: {g} vs {ga}");
+            }
+        }
+        assert!(near > 10000);
+    }
 
     #[test]
     fn octant_limits_and_box_gradient() {

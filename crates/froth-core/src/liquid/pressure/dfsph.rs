@@ -20,7 +20,8 @@
 //! Warm start: the accumulated p^ of the previous step is the first guess (a physical pressure,
 //! p^ = rho0 p / rho^2, so it carries over when dt changes); initial blocks start hydrostatic.
 
-use crate::liquid::{density_rate, density_rate_linear, pressure_dv, Ctx};
+use crate::liquid::pressure::packed::{self, PosScalar, PosVector};
+use crate::liquid::{density_rate, Ctx};
 use crate::reduce;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -70,6 +71,7 @@ pub fn solve(
         return report;
     }
     work.resize(n);
+    work.packed.pack(ctx.x);
     let dt2 = dt * dt;
     // Residuals at zero pressure decide the first active set.
     residuals(ctx, mode, v_star, residual, dt);
@@ -88,7 +90,7 @@ pub fn solve(
     let mut total = 0.0;
     for _round in 0..8 {
         if !fresh {
-            apply(ctx, p, dt, &mut work.dvp, &mut work.app);
+            apply(ctx, p, dt, &mut work.dvp, &mut work.app, &mut work.packed);
             fresh = true;
         }
         {
@@ -115,7 +117,7 @@ pub fn solve(
             }
             report.iterations += 1;
             // v is scratch here: it receives dv(d).
-            apply(ctx, &work.d, dt, v, &mut work.ap);
+            apply(ctx, &work.d, dt, v, &mut work.ap, &mut work.packed);
             // d is zero outside the active set (so is r, hence z), so this is d . (A d) there.
             let dad = dot(&work.d, &work.ap);
             if dad <= 0.0 || !dad.is_finite() {
@@ -179,7 +181,7 @@ pub fn solve(
         }
     }
     if !fresh {
-        apply(ctx, p, dt, &mut work.dvp, &mut work.app);
+        apply(ctx, p, dt, &mut work.dvp, &mut work.app, &mut work.packed);
         total = (0..n)
             .map(|i| {
                 let e = b[i] - work.app[i];
@@ -216,6 +218,7 @@ pub struct Work {
     z: Vec<f64>,
     d: Vec<f64>,
     ap: Vec<f64>,
+    packed: Packed,
 }
 
 impl Work {
@@ -231,15 +234,63 @@ impl Work {
 }
 
 /// out = A p = -dt Drho~/Dt(dv(p)), the linear map from pressure to the residual's decrease.
-/// `dv` is scratch for the velocity changes.
-fn apply(ctx: &Ctx, p: &[f64], dt: f64, dv: &mut [DVec3], out: &mut [f64]) {
+/// `dv` receives the velocity changes dv(p). The two passes over the neighbours run on the
+/// packed records of `packed` (`Work::pack` put the positions there for this solve):
+///   dv_i = -dt (sum_j V0 p_j grad W_ij + p_i (G_i + grad Psi_i)),
+///   out_i = -dt (dv_i . (G_i + grad Psi_i) - sum_j V0 dv_j . grad W_ij).
+fn apply(ctx: &Ctx, p: &[f64], dt: f64, dv: &mut [DVec3], out: &mut [f64], pk: &mut Packed) {
+    let nb = ctx.fluid_nb;
+    let row = |i: usize| {
+        let (a, b) = (nb.start[i] as usize, nb.start[i + 1] as usize);
+        (&nb.index[a..b], &ctx.grad[a..b])
+    };
+    pk.scalar
+        .par_iter_mut()
+        .zip(p.par_iter())
+        .for_each(|(r, &pi)| r.0[3] = pi);
+    let scalar: &[PosScalar] = &pk.scalar;
     dv.par_iter_mut()
+        .zip(pk.vector.par_iter_mut())
         .enumerate()
-        .for_each(|(i, d)| *d = pressure_dv(ctx, p, dt, i));
+        .for_each(|(i, (d, r))| {
+            let (idx, scale) = row(i);
+            let a = packed::weighted_offsets(scalar, i, idx, scale);
+            *d = -dt * (a + (ctx.grad_sum[i] + ctx.contact[i].grad) * p[i]);
+            r.0[4] = d.x;
+            r.0[5] = d.y;
+            r.0[6] = d.z;
+        });
+    let vector: &[PosVector] = &pk.vector;
     let dv_ro: &[DVec3] = dv;
-    out.par_iter_mut()
-        .enumerate()
-        .for_each(|(i, o)| *o = -dt * density_rate_linear(ctx, dv_ro, i));
+    out.par_iter_mut().enumerate().for_each(|(i, o)| {
+        let (idx, scale) = row(i);
+        let s = packed::projected_velocities(vector, i, idx, scale);
+        *o = -dt * (dv_ro[i].dot(ctx.grad_sum[i] + ctx.contact[i].grad) - s);
+    });
+}
+
+/// The packed particle records of `apply`'s passes.
+#[derive(Clone, Debug, Default)]
+pub struct Packed {
+    scalar: Vec<PosScalar>,
+    vector: Vec<PosVector>,
+}
+
+impl Packed {
+    /// Puts this solve's positions into the records.
+    fn pack(&mut self, x: &[DVec3]) {
+        let n = x.len();
+        self.scalar.resize(n, PosScalar::default());
+        self.vector.resize(n, PosVector::default());
+        self.scalar
+            .par_iter_mut()
+            .zip(self.vector.par_iter_mut())
+            .zip(x.par_iter())
+            .for_each(|((s, v), xi)| {
+                s.0 = [xi.x, xi.y, xi.z, 0.0];
+                v.0 = [xi.x, xi.y, xi.z, 0.0, 0.0, 0.0, 0.0, 0.0];
+            });
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {

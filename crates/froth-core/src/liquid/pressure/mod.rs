@@ -8,6 +8,7 @@
 //! `solve` is the one place that dispatches on the solver.
 
 pub mod dfsph;
+pub mod packed;
 pub mod wcsph;
 
 use super::{pressure_dv, Ctx, Scratch};

@@ -1,0 +1,273 @@
+//! The two passes over the neighbours that make one application of the DFSPH operator A
+//! (`dfsph::apply`), on packed particle records.
+//!
+//! Each pass reads, for every pair, the neighbour's position and one more quantity of it (its
+//! pressure, or its velocity change). From separate columns that is four or six scalar loads a
+//! pair besides the index and the pair's scale; the passes are bound by those loads. Packed
+//! into one record a particle, [x y z p] (32 bytes) and [x y z - dvx dvy dvz -] (64 bytes, one
+//! cache line), they are two or four 16-byte loads, and the arithmetic runs on pairs of lanes
+//! (x, y) and (z, p) or (z, -). The records are filled once a solve (positions) and once an
+//! application (p, written by the caller; dv, written by the first pass for the second).
+//!
+//! On x86_64 the lanes are SSE2 registers (part of the architecture, no feature detection); the
+//! portable version does the same lane operations in the same order, so both give the same
+//! bits. Sums over a row run in two interleaved partial sums per lane, added in a fixed order.
+
+use glam::DVec3;
+
+/// [x, y, z, p] of one particle.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(32))]
+pub struct PosScalar(pub [f64; 4]);
+
+/// [x, y, z, 0, vx, vy, vz, 0] of one particle.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C, align(64))]
+pub struct PosVector(pub [f64; 8]);
+
+/// sum_j s_ij (x_i - x_j) p_j over the row `idx` with scales `scale` (s_ij = V0 (dW/dr)/r,
+/// so s_ij (x_i - x_j) = V0 grad W_ij).
+#[inline]
+pub fn weighted_offsets(rec: &[PosScalar], i: usize, idx: &[u32], scale: &[f32]) -> DVec3 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert_eq!(idx.len(), scale.len());
+        // SAFETY: SSE2 is part of x86_64; the rows have equal lengths (checked here) and every
+        // index is checked against the store before its record is read.
+        unsafe { sse2::weighted_offsets(rec, i, idx, scale) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        portable::weighted_offsets(rec, i, idx, scale)
+    }
+}
+
+/// sum_j s_ij v_j . (x_i - x_j) over the row.
+#[inline]
+pub fn projected_velocities(rec: &[PosVector], i: usize, idx: &[u32], scale: &[f32]) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        assert_eq!(idx.len(), scale.len());
+        // SAFETY: as in `weighted_offsets`.
+        unsafe { sse2::projected_velocities(rec, i, idx, scale) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        portable::projected_velocities(rec, i, idx, scale)
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod sse2 {
+    use super::{PosScalar, PosVector};
+    use glam::DVec3;
+    use std::arch::x86_64::*;
+
+    #[inline]
+    unsafe fn lo(v: __m128d) -> f64 {
+        _mm_cvtsd_f64(v)
+    }
+    #[inline]
+    unsafe fn hi(v: __m128d) -> f64 {
+        _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))
+    }
+
+    #[inline]
+    pub unsafe fn weighted_offsets(
+        rec: &[PosScalar],
+        i: usize,
+        idx: &[u32],
+        scale: &[f32],
+    ) -> DVec3 {
+        let base = rec.as_ptr() as *const f64;
+        let xi = rec[i].0;
+        let (xi01, xi23) = (_mm_set_pd(xi[1], xi[0]), _mm_set_pd(0.0, xi[2]));
+        // Two partial sums a lane, (x, y) and (z, -), for even and odd pairs (in registers: an
+        // array indexed by the pair's parity was kept on the stack).
+        let term = |j: u32, s: f32| -> (__m128d, __m128d) {
+            assert!((j as usize) < rec.len(), "neighbour index out of the store");
+            let pj = base.add(4 * j as usize);
+            let xj01 = _mm_load_pd(pj);
+            let xj23 = _mm_load_pd(pj.add(2));
+            // s p_j in both lanes
+            let sp = _mm_mul_pd(_mm_set1_pd(s as f64), _mm_unpackhi_pd(xj23, xj23));
+            (
+                _mm_mul_pd(_mm_sub_pd(xi01, xj01), sp),
+                _mm_mul_pd(_mm_sub_pd(xi23, xj23), sp),
+            )
+        };
+        let (mut e01, mut e23, mut o01, mut o23) = (
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+        );
+        let pairs = idx.len() / 2;
+        for k in 0..pairs {
+            let (t01, t23) = term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k));
+            e01 = _mm_add_pd(e01, t01);
+            e23 = _mm_add_pd(e23, t23);
+            let (t01, t23) = term(
+                *idx.get_unchecked(2 * k + 1),
+                *scale.get_unchecked(2 * k + 1),
+            );
+            o01 = _mm_add_pd(o01, t01);
+            o23 = _mm_add_pd(o23, t23);
+        }
+        if idx.len() % 2 == 1 {
+            let k = idx.len() - 1;
+            let (t01, t23) = term(idx[k], scale[k]);
+            e01 = _mm_add_pd(e01, t01);
+            e23 = _mm_add_pd(e23, t23);
+        }
+        let a01 = [e01, o01];
+        let a23 = [e23, o23];
+        let s01 = _mm_add_pd(a01[0], a01[1]);
+        let s23 = _mm_add_pd(a23[0], a23[1]);
+        DVec3::new(lo(s01), hi(s01), lo(s23))
+    }
+
+    #[inline]
+    pub unsafe fn projected_velocities(
+        rec: &[PosVector],
+        i: usize,
+        idx: &[u32],
+        scale: &[f32],
+    ) -> f64 {
+        let base = rec.as_ptr() as *const f64;
+        let xi = rec[i].0;
+        let (xi01, xi23) = (_mm_set_pd(xi[1], xi[0]), _mm_set_pd(0.0, xi[2]));
+        let term = |j: u32, s: f32| -> (__m128d, __m128d) {
+            assert!((j as usize) < rec.len(), "neighbour index out of the store");
+            let pj = base.add(8 * j as usize);
+            let d01 = _mm_sub_pd(xi01, _mm_load_pd(pj));
+            let d23 = _mm_sub_pd(xi23, _mm_load_pd(pj.add(2)));
+            let s2 = _mm_set1_pd(s as f64);
+            let v01 = _mm_mul_pd(_mm_load_pd(pj.add(4)), s2);
+            let v23 = _mm_mul_pd(_mm_load_pd(pj.add(6)), s2);
+            (_mm_mul_pd(d01, v01), _mm_mul_pd(d23, v23))
+        };
+        let (mut e01, mut e23, mut o01, mut o23) = (
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+            _mm_setzero_pd(),
+        );
+        let pairs = idx.len() / 2;
+        for k in 0..pairs {
+            let (t01, t23) = term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k));
+            e01 = _mm_add_pd(e01, t01);
+            e23 = _mm_add_pd(e23, t23);
+            let (t01, t23) = term(
+                *idx.get_unchecked(2 * k + 1),
+                *scale.get_unchecked(2 * k + 1),
+            );
+            o01 = _mm_add_pd(o01, t01);
+            o23 = _mm_add_pd(o23, t23);
+        }
+        if idx.len() % 2 == 1 {
+            let k = idx.len() - 1;
+            let (t01, t23) = term(idx[k], scale[k]);
+            e01 = _mm_add_pd(e01, t01);
+            e23 = _mm_add_pd(e23, t23);
+        }
+        let a01 = [e01, o01];
+        let a23 = [e23, o23];
+        let s01 = _mm_add_pd(a01[0], a01[1]);
+        let s23 = _mm_add_pd(a23[0], a23[1]);
+        (lo(s01) + hi(s01)) + lo(s23)
+    }
+}
+
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+mod portable {
+    use super::{PosScalar, PosVector};
+    use glam::DVec3;
+
+    /// The lanes of the SSE2 version, one by one, in its order.
+    pub fn weighted_offsets(rec: &[PosScalar], i: usize, idx: &[u32], scale: &[f32]) -> DVec3 {
+        let xi = rec[i].0;
+        let mut a = [[0.0f64; 3]; 2];
+        for (k, (&j, &s)) in idx.iter().zip(scale).enumerate() {
+            let xj = rec[j as usize].0;
+            let sp = s as f64 * xj[3];
+            let q = k & 1;
+            for c in 0..3 {
+                a[q][c] += (xi[c] - xj[c]) * sp;
+            }
+        }
+        DVec3::new(a[0][0] + a[1][0], a[0][1] + a[1][1], a[0][2] + a[1][2])
+    }
+
+    pub fn projected_velocities(rec: &[PosVector], i: usize, idx: &[u32], scale: &[f32]) -> f64 {
+        let xi = rec[i].0;
+        let mut a = [[0.0f64; 3]; 2];
+        for (k, (&j, &s)) in idx.iter().zip(scale).enumerate() {
+            let r = rec[j as usize].0;
+            let q = k & 1;
+            for c in 0..3 {
+                a[q][c] += (xi[c] - r[c]) * (r[4 + c] * s as f64);
+            }
+        }
+        let s = [a[0][0] + a[1][0], a[0][1] + a[1][1], a[0][2] + a[1][2]];
+        (s[0] + s[1]) + s[2]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+
+    /// Both versions give the same bits, and the sums agree with the plain formula to rounding.
+    #[test]
+    fn packed_passes_match_the_formula() {
+        let mut seed = 7;
+        let n = 300;
+        let xs: Vec<[f64; 3]> = (0..n)
+            .map(|_| [lcg(&mut seed), lcg(&mut seed), lcg(&mut seed)])
+            .collect();
+        let ps: Vec<f64> = (0..n).map(|_| lcg(&mut seed) * 100.0).collect();
+        let vs: Vec<[f64; 3]> = (0..n)
+            .map(|_| [lcg(&mut seed), lcg(&mut seed), lcg(&mut seed)])
+            .collect();
+        let rs: Vec<PosScalar> = (0..n)
+            .map(|k| PosScalar([xs[k][0], xs[k][1], xs[k][2], ps[k]]))
+            .collect();
+        let rv: Vec<PosVector> = (0..n)
+            .map(|k| {
+                let (x, v) = (xs[k], vs[k]);
+                PosVector([x[0], x[1], x[2], 0.0, v[0], v[1], v[2], 0.0])
+            })
+            .collect();
+        for len in [0usize, 1, 2, 5, 37, 64] {
+            let i = len % n;
+            let idx: Vec<u32> = (0..len).map(|k| ((k * 7 + 3) % n) as u32).collect();
+            let scale: Vec<f32> = (0..len).map(|_| lcg(&mut seed) as f32).collect();
+            let a = weighted_offsets(&rs, i, &idx, &scale);
+            let b = portable::weighted_offsets(&rs, i, &idx, &scale);
+            assert_eq!(
+                a.to_array().map(f64::to_bits),
+                b.to_array().map(f64::to_bits)
+            );
+            let c = projected_velocities(&rv, i, &idx, &scale);
+            let d = portable::projected_velocities(&rv, i, &idx, &scale);
+            assert_eq!(c.to_bits(), d.to_bits());
+            let (mut fa, mut fc) = (DVec3::ZERO, 0.0);
+            for (&j, &s) in idx.iter().zip(&scale) {
+                let j = j as usize;
+                let g = (DVec3::from(xs[i]) - DVec3::from(xs[j])) * s as f64;
+                fa += g * ps[j];
+                fc += DVec3::from(vs[j]).dot(g);
+            }
+            assert!((a - fa).length() <= 1e-12 * (1.0 + fa.length()), "{a} {fa}");
+            assert!((c - fc).abs() <= 1e-12 * (1.0 + fc.abs()), "{c} {fc}");
+        }
+    }
+}
