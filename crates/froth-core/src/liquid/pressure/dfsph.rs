@@ -21,7 +21,7 @@
 //! p^ = rho0 p / rho^2, so it carries over when dt changes); initial blocks start hydrostatic.
 
 use crate::liquid::pressure::packed::{self, PosScalar, PosVector};
-use crate::liquid::{density_rate, Ctx};
+use crate::liquid::Ctx;
 use crate::reduce;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -71,10 +71,10 @@ pub fn solve(
         return report;
     }
     work.resize(n);
-    work.packed.pack(ctx.x);
+    work.packed.pack(ctx.x, v_star);
     let dt2 = dt * dt;
     // Residuals at zero pressure decide the first active set.
-    residuals(ctx, mode, v_star, residual, dt);
+    residuals(ctx, mode, v_star, residual, dt, &work.packed);
     let b: &[f64] = residual;
     for (i, pi) in p.iter_mut().enumerate() {
         work.active[i] = b[i] > 0.0;
@@ -277,18 +277,19 @@ pub struct Packed {
 }
 
 impl Packed {
-    /// Puts this solve's positions into the records.
-    fn pack(&mut self, x: &[DVec3]) {
+    /// Puts this solve's positions into the records, and `v` (the velocities the residuals are
+    /// taken of) into the velocity lanes.
+    fn pack(&mut self, x: &[DVec3], v: &[DVec3]) {
         let n = x.len();
         self.scalar.resize(n, PosScalar::default());
         self.vector.resize(n, PosVector::default());
         self.scalar
             .par_iter_mut()
             .zip(self.vector.par_iter_mut())
-            .zip(x.par_iter())
-            .for_each(|((s, v), xi)| {
+            .zip(x.par_iter().zip(v.par_iter()))
+            .for_each(|((s, r), (xi, vi))| {
                 s.0 = [xi.x, xi.y, xi.z, 0.0];
-                v.0 = [xi.x, xi.y, xi.z, 0.0, 0.0, 0.0, 0.0, 0.0];
+                r.0 = [xi.x, xi.y, xi.z, 0.0, vi.x, vi.y, vi.z, 0.0];
             });
     }
 }
@@ -297,11 +298,27 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     reduce::sum(a.len(), |i| a[i] * b[i])
 }
 
-/// Residuals e_i for the velocities `v`.
-fn residuals(ctx: &Ctx, mode: Mode, v: &[DVec3], residual: &mut [f64], dt: f64) {
+/// Residuals e_i for the velocities `v`, on the packed records (`Packed::pack` put `v` in
+/// their velocity lanes): the rate of change of rho~ is
+///   sum_j V0 (v_i - v_j).grad W_ij + (v_i - v_solid).grad Psi_i
+///   = v_i.(G_i + grad Psi_i) - sum_j V0 v_j.grad W_ij - v_solid.grad Psi_i.
+fn residuals(ctx: &Ctx, mode: Mode, v: &[DVec3], residual: &mut [f64], dt: f64, pk: &Packed) {
+    debug_assert!(pk
+        .vector
+        .iter()
+        .zip(v)
+        .all(|(r, vi)| r.0[4..7] == vi.to_array()));
+    let vector: &[PosVector] = &pk.vector;
+    let nb = ctx.fluid_nb;
+    let rate = |i: usize| {
+        let (a, b) = (nb.start[i] as usize, nb.start[i + 1] as usize);
+        let s = packed::projected_velocities(vector, i, &nb.index[a..b], &ctx.grad[a..b]);
+        let c = &ctx.contact[i];
+        v[i].dot(ctx.grad_sum[i] + c.grad) - s - c.v_dot_grad
+    };
     residual.par_iter_mut().enumerate().for_each(|(i, e)| {
         *e = match mode {
-            Mode::Density(rho) => rho[i] + dt * density_rate(ctx, v, i) - 1.0,
+            Mode::Density(rho) => rho[i] + dt * rate(i) - 1.0,
             Mode::Divergence {
                 n_neighbors,
                 min_neighbors,
@@ -309,7 +326,7 @@ fn residuals(ctx: &Ctx, mode: Mode, v: &[DVec3], residual: &mut [f64], dt: f64) 
                 if n_neighbors[i] < min_neighbors {
                     0.0
                 } else {
-                    dt * density_rate(ctx, v, i)
+                    dt * rate(i)
                 }
             }
         };

@@ -32,9 +32,16 @@ pub fn weighted_offsets(rec: &[PosScalar], i: usize, idx: &[u32], scale: &[f32])
     #[cfg(target_arch = "x86_64")]
     {
         assert_eq!(idx.len(), scale.len());
-        // SAFETY: SSE2 is part of x86_64; the rows have equal lengths (checked here) and every
-        // index is checked against the store before its record is read.
-        unsafe { sse2::weighted_offsets(rec, i, idx, scale) }
+        // SAFETY: SSE2 is part of x86_64 and AVX2 is used only where the processor has it; the
+        // rows have equal lengths (checked here) and every index is checked against the store
+        // before its record is read.
+        unsafe {
+            if avx2::available() {
+                avx2::weighted_offsets(rec, i, idx, scale)
+            } else {
+                sse2::weighted_offsets(rec, i, idx, scale)
+            }
+        }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -49,7 +56,13 @@ pub fn projected_velocities(rec: &[PosVector], i: usize, idx: &[u32], scale: &[f
     {
         assert_eq!(idx.len(), scale.len());
         // SAFETY: as in `weighted_offsets`.
-        unsafe { sse2::projected_velocities(rec, i, idx, scale) }
+        unsafe {
+            if avx2::available() {
+                avx2::projected_velocities(rec, i, idx, scale)
+            } else {
+                sse2::projected_velocities(rec, i, idx, scale)
+            }
+        }
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -179,6 +192,113 @@ mod sse2 {
     }
 }
 
+/// The same lanes four wide: a whole record half in one register. AVX2 without FMA, so each
+/// lane does the SSE2 version's operations in its order and the bits are the same on any
+/// x86_64 (a test checks it).
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{PosScalar, PosVector};
+    use glam::DVec3;
+    use std::arch::x86_64::*;
+    use std::sync::OnceLock;
+
+    /// Whether this processor has AVX2 (asked once), unless `FROTH_NO_AVX2` is set (to compare
+    /// the two versions).
+    #[inline]
+    pub fn available() -> bool {
+        static HAS: OnceLock<bool> = OnceLock::new();
+        *HAS.get_or_init(|| {
+            std::env::var_os("FROTH_NO_AVX2").is_none() && is_x86_feature_detected!("avx2")
+        })
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    unsafe fn lanes(v: __m256d) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        _mm256_storeu_pd(out.as_mut_ptr(), v);
+        out
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn weighted_offsets(
+        rec: &[PosScalar],
+        i: usize,
+        idx: &[u32],
+        scale: &[f32],
+    ) -> DVec3 {
+        let base = rec.as_ptr() as *const f64;
+        let xi = rec[i].0;
+        let xi4 = _mm256_set_pd(0.0, xi[2], xi[1], xi[0]);
+        let term = |j: u32, s: f32| -> __m256d {
+            assert!((j as usize) < rec.len(), "neighbour index out of the store");
+            let xj = _mm256_load_pd(base.add(4 * j as usize));
+            // s p_j in every lane
+            let sp = _mm256_mul_pd(_mm256_set1_pd(s as f64), _mm256_permute4x64_pd(xj, 0xff));
+            _mm256_mul_pd(_mm256_sub_pd(xi4, xj), sp)
+        };
+        let (mut e, mut o) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        for k in 0..idx.len() / 2 {
+            e = _mm256_add_pd(
+                e,
+                term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k)),
+            );
+            o = _mm256_add_pd(
+                o,
+                term(
+                    *idx.get_unchecked(2 * k + 1),
+                    *scale.get_unchecked(2 * k + 1),
+                ),
+            );
+        }
+        if idx.len() % 2 == 1 {
+            let k = idx.len() - 1;
+            e = _mm256_add_pd(e, term(idx[k], scale[k]));
+        }
+        let a = lanes(_mm256_add_pd(e, o));
+        DVec3::new(a[0], a[1], a[2])
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn projected_velocities(
+        rec: &[PosVector],
+        i: usize,
+        idx: &[u32],
+        scale: &[f32],
+    ) -> f64 {
+        let base = rec.as_ptr() as *const f64;
+        let xi = rec[i].0;
+        let xi4 = _mm256_set_pd(0.0, xi[2], xi[1], xi[0]);
+        let term = |j: u32, s: f32| -> __m256d {
+            assert!((j as usize) < rec.len(), "neighbour index out of the store");
+            let pj = base.add(8 * j as usize);
+            let d = _mm256_sub_pd(xi4, _mm256_load_pd(pj));
+            let v = _mm256_mul_pd(_mm256_load_pd(pj.add(4)), _mm256_set1_pd(s as f64));
+            _mm256_mul_pd(d, v)
+        };
+        let (mut e, mut o) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+        for k in 0..idx.len() / 2 {
+            e = _mm256_add_pd(
+                e,
+                term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k)),
+            );
+            o = _mm256_add_pd(
+                o,
+                term(
+                    *idx.get_unchecked(2 * k + 1),
+                    *scale.get_unchecked(2 * k + 1),
+                ),
+            );
+        }
+        if idx.len() % 2 == 1 {
+            let k = idx.len() - 1;
+            e = _mm256_add_pd(e, term(idx[k], scale[k]));
+        }
+        let a = lanes(_mm256_add_pd(e, o));
+        (a[0] + a[1]) + a[2]
+    }
+}
+
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 mod portable {
     use super::{PosScalar, PosVector};
@@ -259,6 +379,26 @@ mod tests {
             let c = projected_velocities(&rv, i, &idx, &scale);
             let d = portable::projected_velocities(&rv, i, &idx, &scale);
             assert_eq!(c.to_bits(), d.to_bits());
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the rows are valid for the records; AVX2 only where present.
+            unsafe {
+                let a2 = sse2::weighted_offsets(&rs, i, &idx, &scale);
+                let c2 = sse2::projected_velocities(&rv, i, &idx, &scale);
+                assert_eq!(
+                    a2.to_array().map(f64::to_bits),
+                    b.to_array().map(f64::to_bits)
+                );
+                assert_eq!(c2.to_bits(), d.to_bits());
+                if is_x86_feature_detected!("avx2") {
+                    let a4 = avx2::weighted_offsets(&rs, i, &idx, &scale);
+                    let c4 = avx2::projected_velocities(&rv, i, &idx, &scale);
+                    assert_eq!(
+                        a4.to_array().map(f64::to_bits),
+                        b.to_array().map(f64::to_bits)
+                    );
+                    assert_eq!(c4.to_bits(), d.to_bits());
+                }
+            }
             let (mut fa, mut fc) = (DVec3::ZERO, 0.0);
             for (&j, &s) in idx.iter().zip(&scale) {
                 let j = j as usize;
