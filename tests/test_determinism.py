@@ -28,3 +28,26 @@ def test_frames_identical_across_thread_counts(tmp_path, scene, until):
         outs.append(digest(out))
     assert len(outs[0]) >= 6
     assert outs[0] == outs[1]
+
+
+def test_frames_identical_with_and_without_avx2(tmp_path):
+    """The liquid's hot loops have an AVX2 version (picked at run time) and a baseline SSE2 one;
+    both do the same IEEE operations in the same order, so a run must not depend on which
+    processor it ran on. `FROTH_NO_AVX2` forces the baseline."""
+    import os
+    import subprocess
+    import sys
+
+    outs = []
+    for no_avx2 in (False, True):
+        out = tmp_path / f"avx{int(not no_avx2)}"
+        env = dict(os.environ)
+        env.pop("FROTH_NO_AVX2", None)
+        if no_avx2:
+            env["FROTH_NO_AVX2"] = "1"
+        args = ["run", "ale", "--preview", "--until", "0.3", "--threads", "2", "--out", str(out), "--quiet"]
+        p = subprocess.run([sys.executable, "-m", "froth.cli", *args], capture_output=True, text=True, timeout=600, env=env)
+        assert p.returncode == 0, p.stderr
+        outs.append(digest(out))
+    assert len(outs[0]) >= 6
+    assert outs[0] == outs[1]

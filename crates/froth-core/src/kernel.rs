@@ -100,8 +100,9 @@ impl Kernel {
         }
     }
 
+    /// `w_and_grad_over_r` of the cubic spline (for loops that chose the kernel outside).
     #[inline(always)]
-    fn cubic_pair(&self, r2: f64) -> (f64, f64) {
+    pub fn cubic_pair(&self, r2: f64) -> (f64, f64) {
         let rl = r2.sqrt();
         let q = rl * self.inv_h;
         let inner = q <= 0.5;
@@ -118,8 +119,9 @@ impl Kernel {
         (w, g)
     }
 
+    /// `w_and_grad_over_r` of the Wendland kernel.
     #[inline(always)]
-    fn wendland_pair(&self, r2: f64) -> (f64, f64) {
+    pub fn wendland_pair(&self, r2: f64) -> (f64, f64) {
         let rl = r2.sqrt();
         let q = rl * self.inv_h;
         let f = 1.0 - q;

@@ -275,6 +275,16 @@ impl Grid {
     }
 }
 
+/// Whether this processor has AVX2 (asked once), unless `FROTH_NO_AVX2` is set (to compare the
+/// versions, which give the same results).
+#[cfg(target_arch = "x86_64")]
+pub fn has_avx2() -> bool {
+    static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *HAS.get_or_init(|| {
+        std::env::var_os("FROTH_NO_AVX2").is_none() && is_x86_feature_detected!("avx2")
+    })
+}
+
 /// The particles of the 27 cells around one cell, gathered into flat coordinate columns: the
 /// candidates of every query in that cell. Consecutive queries of a Z-sorted store mostly share
 /// their cell, so the gather (cell lookups, index indirection, scattered position loads) is done
@@ -322,7 +332,39 @@ impl Candidates {
     /// of the search in mispredictions, and a branch-free compaction that wrote every candidate
     /// and advanced over the kept ones still cost a store and an update per candidate.
     fn collect(
-        &mut self,
+        &self,
+        x: DVec3,
+        radius: f64,
+        skip: usize,
+        out: &mut Vec<u32>,
+        offsets: Option<&mut Vec<DVec3>>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the processor has AVX2.
+            return unsafe { self.collect_avx2(x, radius, skip, out, offsets) };
+        }
+        self.collect_any(x, radius, skip, out, offsets)
+    }
+
+    /// `collect` compiled for AVX2: four distance tests a lane group. The same IEEE operations
+    /// (no fused multiply-add), so the same lists.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn collect_avx2(
+        &self,
+        x: DVec3,
+        radius: f64,
+        skip: usize,
+        out: &mut Vec<u32>,
+        offsets: Option<&mut Vec<DVec3>>,
+    ) {
+        self.collect_any(x, radius, skip, out, offsets)
+    }
+
+    #[inline(always)]
+    fn collect_any(
+        &self,
         x: DVec3,
         radius: f64,
         skip: usize,

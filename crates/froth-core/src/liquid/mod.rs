@@ -14,7 +14,7 @@ pub mod forces;
 pub mod gas;
 pub mod pressure;
 
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, KernelKind};
 use crate::params::LiquidParams;
 use crate::resolution::Resolution;
 use crate::solids::{Contact, Solids};
@@ -423,28 +423,74 @@ pub fn build_neighbourhood(kernel: &Kernel, x: &[DVec3], volume: f64, h: f64, t:
 /// x_i - x_j of its neighbours.
 #[inline]
 fn pair_row_sums(kernel: &Kernel, volume: f64, d: &[DVec3], row: &mut [f32]) -> PairSums {
+    #[cfg(target_arch = "x86_64")]
+    if pressure::packed::has_avx2() {
+        // SAFETY: the processor has AVX2.
+        return unsafe { pair_row_sums_avx2(kernel, volume, d, row) };
+    }
+    pair_row_sums_any(kernel, volume, d, row)
+}
+
+/// `pair_row_sums` compiled for AVX2: the kernel's lanes four wide. The same IEEE operations
+/// (no fused multiply-add), so the same bits as the baseline version.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn pair_row_sums_avx2(
+    kernel: &Kernel,
+    volume: f64,
+    d: &[DVec3],
+    row: &mut [f32],
+) -> PairSums {
+    pair_row_sums_any(kernel, volume, d, row)
+}
+
+#[inline(always)]
+fn pair_row_sums_any(kernel: &Kernel, volume: f64, d: &[DVec3], row: &mut [f32]) -> PairSums {
+    match kernel.kind() {
+        KernelKind::CubicSpline => row_sums(kernel, volume, d, row, |r2| kernel.cubic_pair(r2)),
+        KernelKind::Wendland => row_sums(kernel, volume, d, row, |r2| kernel.wendland_pair(r2)),
+    }
+}
+
+/// `pair_row_sums` for one kernel: the kernel's evaluations first, in blocks of 64 pairs (a
+/// loop of independent lanes, with no branch, that the compiler vectorises: the square root
+/// and the division dominate it), then the sums over the block in the row's order.
+#[inline(always)]
+fn row_sums(
+    kernel: &Kernel,
+    volume: f64,
+    d: &[DVec3],
+    row: &mut [f32],
+    w_and_g: impl Fn(f64) -> (f64, f64),
+) -> PairSums {
     // G_i in `pair_sum`'s four interleaved partial sums (the tail in the first), each its own
     // variable: an array indexed by the pair's position was kept on the stack.
     let (mut w, mut sq) = (kernel.w_zero(), 0.0);
-    let mut pair = |slot: &mut f32, dij: DVec3| -> DVec3 {
-        let (wij, g_over_r) = kernel.w_and_grad_over_r(dij.length_squared());
-        *slot = (g_over_r * volume) as f32;
-        let g = dij * *slot as f64;
-        w += wij;
-        sq += g.length_squared();
-        g
-    };
     let (mut a0, mut a1, mut a2, mut a3) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
-    let mut rows = row.chunks_exact_mut(4);
-    let mut ds = d.chunks_exact(4);
-    for (r4, d4) in (&mut rows).zip(&mut ds) {
-        a0 += pair(&mut r4[0], d4[0]);
-        a1 += pair(&mut r4[1], d4[1]);
-        a2 += pair(&mut r4[2], d4[2]);
-        a3 += pair(&mut r4[3], d4[3]);
-    }
-    for (slot, &dij) in rows.into_remainder().iter_mut().zip(ds.remainder()) {
-        a0 += pair(slot, dij);
+    let tail = row.len() / 4 * 4;
+    let mut wk = [0.0f64; 64];
+    for (b, (rows, ds)) in row.chunks_mut(64).zip(d.chunks(64)).enumerate() {
+        for ((slot, wv), dij) in rows.iter_mut().zip(wk.iter_mut()).zip(ds) {
+            let (wij, g_over_r) = w_and_g(dij.length_squared());
+            *slot = (g_over_r * volume) as f32;
+            *wv = wij;
+        }
+        for (k, ((slot, &wij), &dij)) in rows.iter().zip(&wk).zip(ds).enumerate() {
+            let g = dij * *slot as f64;
+            w += wij;
+            sq += g.length_squared();
+            let q = 64 * b + k;
+            if q >= tail {
+                a0 += g;
+            } else {
+                match q % 4 {
+                    0 => a0 += g,
+                    1 => a1 += g,
+                    2 => a2 += g,
+                    _ => a3 += g,
+                }
+            }
+        }
     }
     PairSums {
         grad: (a0 + a1) + (a2 + a3),

@@ -15,6 +15,12 @@
 
 use glam::DVec3;
 
+/// Whether the AVX2 versions run here (the processor has AVX2 and `FROTH_NO_AVX2` is unset).
+#[cfg(target_arch = "x86_64")]
+pub fn has_avx2() -> bool {
+    avx2::available()
+}
+
 /// [x, y, z, p] of one particle.
 #[derive(Clone, Copy, Debug, Default)]
 #[repr(C, align(32))]
