@@ -248,6 +248,31 @@ impl Grid {
         self.for_each_in_cells(x, k, f);
     }
 
+    /// The particles of each occupied cell up to `k` cells from `x`'s cell along each axis, as
+    /// slices of `order`, in `for_each_in_cells`'s order.
+    #[inline]
+    fn for_each_cell_slice(&self, x: DVec3, k: usize, mut f: impl FnMut(&[u32])) {
+        let c = self.cell_coords(x);
+        let lo = |v: usize| v.saturating_sub(k);
+        let hi = |v: usize, n: usize| (v + k).min(n - 1);
+        for iz in lo(c[2])..=hi(c[2], self.dims[2]) {
+            for iy in lo(c[1])..=hi(c[1], self.dims[1]) {
+                let row = self.dims[0] * (iy + self.dims[1] * iz);
+                for ix in lo(c[0])..=hi(c[0], self.dims[0]) {
+                    let slot = self.slot[self.rank_of_cell[row + ix] as usize];
+                    if slot == EMPTY {
+                        continue;
+                    }
+                    let (a, b) = (
+                        self.occupied_start[slot as usize] as usize,
+                        self.occupied_start[slot as usize + 1] as usize,
+                    );
+                    f(&self.order[a..b]);
+                }
+            }
+        }
+    }
+
     /// Every particle in the cells up to `k` cells from `x`'s cell along each axis.
     #[inline]
     fn for_each_in_cells(&self, x: DVec3, k: usize, mut f: impl FnMut(usize)) {
@@ -308,16 +333,19 @@ impl Candidates {
             return;
         }
         self.cell = Some(c);
+        // Each cell's particles are a slice of the grid's order: copied whole, then the
+        // positions read into columns sized once (a push a value cost a capacity check each).
         self.j.clear();
-        grid.for_each_in_cells(x, 1, |j| self.j.push(j as u32));
-        self.x.clear();
-        self.y.clear();
-        self.z.clear();
-        for &j in &self.j {
+        grid.for_each_cell_slice(x, 1, |s| self.j.extend_from_slice(s));
+        let n = self.j.len();
+        self.x.resize(n, 0.0);
+        self.y.resize(n, 0.0);
+        self.z.resize(n, 0.0);
+        for (k, &j) in self.j.iter().enumerate() {
             let p = positions[j as usize];
-            self.x.push(p.x);
-            self.y.push(p.y);
-            self.z.push(p.z);
+            self.x[k] = p.x;
+            self.y[k] = p.y;
+            self.z[k] = p.z;
         }
     }
 
