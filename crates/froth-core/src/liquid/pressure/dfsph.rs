@@ -73,11 +73,14 @@ pub fn solve(
     work.resize(n);
     work.packed.pack(ctx.x, v_star);
     let dt2 = dt * dt;
-    // Residuals at zero pressure decide the first active set.
+    // The first active set: the particles compressed at zero pressure, and those that carried
+    // pressure last step unless they are expanded by more than WARM_BAND (free-surface
+    // particles, short of neighbours). See WARM_BAND.
     residuals(ctx, mode, v_star, residual, dt, &work.packed);
     let b: &[f64] = residual;
     for (i, pi) in p.iter_mut().enumerate() {
-        work.active[i] = b[i] > 0.0;
+        let warm = pi.is_finite() && *pi > 0.0 && b[i] > -WARM_BAND;
+        work.active[i] = b[i] > 0.0 || warm;
         if !work.active[i] || !pi.is_finite() {
             *pi = 0.0;
         }
@@ -158,6 +161,9 @@ pub fn solve(
         // violation, so once no pressure had to be clamped (A p, hence the error, is exact) and
         // it meets the tolerance, the solve is done, even if particles joined: another round
         // would cost a pass over the neighbours to fix what the tolerance already accepts.
+        // Every compressed particle outside joins (until 2026-12-17 only those compressed by more
+        // than the tolerance did: those below it still counted in the error, and a solve whose
+        // error they kept above the tolerance spent all its rounds without a CG iteration).
         let mut clamped = false;
         total = 0.0;
         for i in 0..n {
@@ -166,7 +172,7 @@ pub fn solve(
                 p[i] = 0.0;
                 work.active[i] = false;
                 clamped = true;
-            } else if !work.active[i] && e > s.tolerance {
+            } else if !work.active[i] && e > 0.0 {
                 work.active[i] = true;
             }
             total += if work.active[i] { e.abs() } else { e.max(0.0) };
@@ -203,6 +209,19 @@ pub fn solve(
     report.error = total / n as f64;
     report
 }
+
+/// How far below zero a particle's residual at zero pressure may lie for its warm-start pressure
+/// to be kept in the first active set (a density deficit of 5 %). Inside a liquid at rest v*
+/// compresses nothing (gravity's v* = g dt has no divergence) and the densities scatter within
+/// the tolerance about rest, so about half the bulk has b <= 0: taking only b > 0 threw away
+/// half the hydrostatic pressure every step, and the column at rest of the benchmark needed
+/// 13.8 CG iterations a step to rebuild it (6.0 on its flow). Keeping every particle with
+/// pressure fails the other way: a free-surface particle short of neighbours (b of -0.1 to
+/// -0.5) cannot reach e = 0 without pulling, and the first step of an initial block spent 100
+/// iterations and left the column moving (the surface band starts failing between 0.1 and
+/// 0.2 here). 0.05 keeps the bulk and drops the surface: 6.6 iterations a step at rest, 3.4 in
+/// the flow (docs/design/pressure-solver.md).
+const WARM_BAND: f64 = 0.05;
 
 /// The linear solve aims below the tolerance so that the complementarity error, which also
 /// counts particles that changed sides, still meets it.
