@@ -214,12 +214,12 @@ pub fn solve(
 /// to be kept in the first active set (a density deficit of 5 %). Inside a liquid at rest v*
 /// compresses nothing (gravity's v* = g dt has no divergence) and the densities scatter within
 /// the tolerance about rest, so about half the bulk has b <= 0: taking only b > 0 threw away
-/// half the hydrostatic pressure every step, and the column at rest of the benchmark needed
-/// 13.8 CG iterations a step to rebuild it (6.0 on its flow). Keeping every particle with
+/// half the hydrostatic pressure every step, and the column at rest of the 25k benchmark
+/// needed 13.8 CG iterations a step to rebuild it (8.7 in its flow). Keeping every particle with
 /// pressure fails the other way: a free-surface particle short of neighbours (b of -0.1 to
 /// -0.5) cannot reach e = 0 without pulling, and the first step of an initial block spent 100
 /// iterations and left the column moving (the surface band starts failing between 0.1 and
-/// 0.2 here). 0.05 keeps the bulk and drops the surface: 6.6 iterations a step at rest, 3.4 in
+/// 0.2 here). 0.05 keeps the bulk and drops the surface: 8.0 iterations a step at rest, 4.7 in
 /// the flow (docs/design/pressure-solver.md).
 const WARM_BAND: f64 = 0.05;
 
