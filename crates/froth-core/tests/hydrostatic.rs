@@ -111,11 +111,7 @@ fn dfsph_pressure_converges_to_rho_g_h() {
         ..
     } = &mut solver
     {
-        // With the warm start kept in the bulk (`dfsph::WARM_BAND`) a solve meets a tolerance
-        // sooner and leaves more of the smooth mode in place: at 1e-6 the error was 5.3 % (4.2 %
-        // before), at 3e-7 it is 4.2 %, in a third of the iterations 1e-6 took before. The floor
-        // of about 4 % is the per-particle noise (1e-7 gives 4.2 % too).
-        *max_density_error = 3e-7;
+        *max_density_error = 1e-6;
         *max_iterations = 2000;
     }
     let size = DVec3::new(0.1, 0.1, 0.3);

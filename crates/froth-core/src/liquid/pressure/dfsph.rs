@@ -73,14 +73,12 @@ pub fn solve(
     work.resize(n);
     work.packed.pack(ctx.x, v_star);
     let dt2 = dt * dt;
-    // The first active set: the particles compressed at zero pressure, and those that carried
-    // pressure last step unless they are expanded by more than WARM_BAND (free-surface
-    // particles, short of neighbours). See WARM_BAND.
+    // Residuals at zero pressure decide the first active set (keeping the warm-start pressure
+    // of uncompressed bulk particles was tried and dropped: docs/design/pressure-solver.md).
     residuals(ctx, mode, v_star, residual, dt, &work.packed);
     let b: &[f64] = residual;
     for (i, pi) in p.iter_mut().enumerate() {
-        let warm = pi.is_finite() && *pi > 0.0 && b[i] > -WARM_BAND;
-        work.active[i] = b[i] > 0.0 || warm;
+        work.active[i] = b[i] > 0.0;
         if !work.active[i] || !pi.is_finite() {
             *pi = 0.0;
         }
@@ -209,19 +207,6 @@ pub fn solve(
     report.error = total / n as f64;
     report
 }
-
-/// How far below zero a particle's residual at zero pressure may lie for its warm-start pressure
-/// to be kept in the first active set (a density deficit of 5 %). Inside a liquid at rest v*
-/// compresses nothing (gravity's v* = g dt has no divergence) and the densities scatter within
-/// the tolerance about rest, so about half the bulk has b <= 0: taking only b > 0 threw away
-/// half the hydrostatic pressure every step, and the column at rest of the 25k benchmark
-/// needed 13.8 CG iterations a step to rebuild it (8.7 in its flow). Keeping every particle with
-/// pressure fails the other way: a free-surface particle short of neighbours (b of -0.1 to
-/// -0.5) cannot reach e = 0 without pulling, and the first step of an initial block spent 100
-/// iterations and left the column moving (the surface band starts failing between 0.1 and
-/// 0.2 here). 0.05 keeps the bulk and drops the surface: 8.0 iterations a step at rest, 4.7 in
-/// the flow (docs/design/pressure-solver.md).
-const WARM_BAND: f64 = 0.05;
 
 /// The linear solve aims below the tolerance so that the complementarity error, which also
 /// counts particles that changed sides, still meets it.
