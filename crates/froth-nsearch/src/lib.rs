@@ -276,32 +276,13 @@ impl Grid {
     /// Every particle in the cells up to `k` cells from `x`'s cell along each axis.
     #[inline]
     fn for_each_in_cells(&self, x: DVec3, k: usize, mut f: impl FnMut(usize)) {
-        let c = self.cell_coords(x);
-        let lo = |v: usize| v.saturating_sub(k);
-        let hi = |v: usize, n: usize| (v + k).min(n - 1);
-        for iz in lo(c[2])..=hi(c[2], self.dims[2]) {
-            for iy in lo(c[1])..=hi(c[1], self.dims[1]) {
-                let row = self.dims[0] * (iy + self.dims[1] * iz);
-                for ix in lo(c[0])..=hi(c[0], self.dims[0]) {
-                    let slot = self.slot[self.rank_of_cell[row + ix] as usize];
-                    if slot == EMPTY {
-                        continue;
-                    }
-                    let (a, b) = (
-                        self.occupied_start[slot as usize],
-                        self.occupied_start[slot as usize + 1],
-                    );
-                    for k in a..b {
-                        f(self.order[k as usize] as usize);
-                    }
-                }
-            }
-        }
+        self.for_each_cell_slice(x, k, |cell| cell.iter().for_each(|&j| f(j as usize)));
     }
 }
 
 /// Whether this processor has AVX2 (asked once), unless `FROTH_NO_AVX2` is set (to compare the
-/// versions, which give the same results).
+/// versions, which give the same results). The engine's one detection: the liquid's passes
+/// ask it too.
 #[cfg(target_arch = "x86_64")]
 pub fn has_avx2() -> bool {
     static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();

@@ -92,9 +92,8 @@ pub struct Topology {
     pub fluid_nb: NeighborList,
     /// V0 (dW/dr)/r of every pair of `fluid_nb` (see `Ctx::grad`).
     pub pair_grad: Vec<f32>,
-    /// G_i = sum_j V0 grad W_ij over each particle's liquid neighbours.
-    pub grad_sum: Vec<DVec3>,
-    /// The sums the density and the DFSPH factor need, per particle.
+    /// Each particle's sums over its liquid neighbours (G_i, and what the density and the
+    /// DFSPH factor need).
     pub sums: Vec<PairSums>,
     /// What the solids contribute at each particle this step.
     pub contact: Vec<Contact>,
@@ -108,7 +107,7 @@ impl Topology {
             x,
             fluid_nb: &self.fluid_nb,
             grad: &self.pair_grad,
-            grad_sum: &self.grad_sum,
+            sums: &self.sums,
             solids,
             contact: &self.contact,
             volume: res.volume,
@@ -137,7 +136,6 @@ impl Liquid {
                 grid,
                 fluid_nb: NeighborList::default(),
                 pair_grad: Vec::new(),
-                grad_sum: Vec::new(),
                 sums: Vec::new(),
                 contact: Vec::new(),
             },
@@ -372,14 +370,32 @@ pub struct Ctx<'a> {
     /// while the neighbours' positions they read instead are in cache (Z-order); f32 because a
     /// gradient is needed to about 1e-6.
     pub grad: &'a [f32],
-    /// G_i = sum_j V0 grad W_ij over the liquid neighbours, per particle.
-    pub grad_sum: &'a [DVec3],
+    /// Each particle's sums over its liquid neighbours (`PairSums::grad` is G_i).
+    pub sums: &'a [PairSums],
     pub solids: &'a Solids,
     pub contact: &'a [Contact],
     /// Rest volume V0 of a liquid particle [m^3].
     pub volume: f64,
     /// Neighbours of a particle inside a full lattice (to count solids as neighbours).
     pub full_neighbors: f64,
+}
+
+impl Ctx<'_> {
+    /// Particle i's neighbours and their pair scales V0 (dW/dr)/r.
+    #[inline(always)]
+    pub fn row(&self, i: usize) -> (&[u32], &[f32]) {
+        let (a, b) = (
+            self.fluid_nb.start[i] as usize,
+            self.fluid_nb.start[i + 1] as usize,
+        );
+        (&self.fluid_nb.index[a..b], &self.grad[a..b])
+    }
+
+    /// G_i + grad Psi_i: the row sum of the liquid's V0 grad W_ij and the solids' gradient.
+    #[inline(always)]
+    pub fn grad_all(&self, i: usize) -> DVec3 {
+        self.sums[i].grad + self.contact[i].grad
+    }
 }
 
 /// Per-particle sums over the liquid neighbours, made with the neighbour lists.
@@ -395,8 +411,8 @@ pub struct PairSums {
 
 /// Stage 1: the neighbour lists of the current positions, and in the same traversal the
 /// topology's per-pair and per-particle sums: `pair_grad` with V0 (dW/dr)/r for every pair
-/// (rows in the order of the list), `grad_sum` with each particle's G_i (summed in
-/// `pair_sum`'s order), and what the density and the DFSPH factor need (`sums`). Made while
+/// (rows in the order of the list) and `sums` with each particle's G_i (summed in
+/// `pair_sum`'s order) and what the density and the DFSPH factor need. Made while
 /// each query's candidates are in cache, from the offsets the distance test computed: a
 /// separate pass over the pairs cost the positions' loads and the distances again.
 pub fn build_neighbourhood(kernel: &Kernel, x: &[DVec3], volume: f64, h: f64, t: &mut Topology) {
@@ -404,19 +420,12 @@ pub fn build_neighbourhood(kernel: &Kernel, x: &[DVec3], volume: f64, h: f64, t:
         grid,
         fluid_nb,
         pair_grad,
-        grad_sum,
         sums,
         ..
     } = t;
     fluid_nb.build_with(x, grid, x, h, true, pair_grad, sums, |_, _, d, row| {
         pair_row_sums(kernel, volume, d, row)
     });
-    grad_sum.resize(x.len(), DVec3::ZERO);
-    let sums: &[PairSums] = sums;
-    grad_sum
-        .par_iter_mut()
-        .zip(sums.par_iter())
-        .for_each(|(g, s)| *g = s.grad);
 }
 
 /// One particle's pair scales V0 (dW/dr)/r into `row` and its sums, from the offsets
@@ -530,10 +539,7 @@ fn pair_sum<T: Copy + std::ops::Add<Output = T>>(
     term: impl Fn(usize, DVec3) -> T,
     zero: T,
 ) -> T {
-    let a = ctx.fluid_nb.start[i] as usize;
-    let b = ctx.fluid_nb.start[i + 1] as usize;
-    let idx = &ctx.fluid_nb.index[a..b];
-    let scale = &ctx.grad[a..b];
+    let (idx, scale) = ctx.row(i);
     let (xi, x) = (ctx.x[i], ctx.x);
     let g = |j: usize, s: f32| pair_grad(xi, x[j], s);
     let mut acc = [zero; 4];
@@ -578,27 +584,12 @@ pub fn density_and_factor(
         .for_each(|(i, ((rho, a), nn))| {
             let c = &t.contact[i];
             // Diagonal of the pressure system: d rho~*_i / d p^_i = -dt^2 (|G_f + G_b|^2 + sum_j |V0 grad W_ij|^2).
-            let g_all = t.grad_sum[i] + c.grad;
+            let g_all = t.sums[i].grad + c.grad;
             *rho = volume * t.sums[i].kernel + c.psi;
             let denom = g_all.length_squared() + t.sums[i].grad_square;
             *a = if denom > 1e-9 / h2 { 1.0 / denom } else { 0.0 };
             *nn = t.fluid_nb.of(i).len() as u32 + (c.psi * full).round() as u32;
         });
-}
-
-/// Rate of change of rho~ from the velocities:
-/// sum_j V0 (v_i - v_j).grad W_ij + (v_i - v_solid).grad Psi_i.
-#[inline]
-pub fn density_rate(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
-    density_rate_linear(ctx, v, i) - ctx.contact[i].v_dot_grad
-}
-
-/// The part of `density_rate` that is linear in the velocities (solids held still), summed
-/// as v_i.(G_i + grad Psi_i) - sum_j V0 v_j.grad W_ij: one product a pair.
-#[inline]
-pub fn density_rate_linear(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
-    let s = pair_sum(ctx, i, |j, g| v[j].dot(g), 0.0);
-    v[i].dot(ctx.grad_sum[i] + ctx.contact[i].grad) - s
 }
 
 /// Velocity change over `dt` caused by the pressure field `p` (p^ form):
@@ -607,7 +598,7 @@ pub fn density_rate_linear(ctx: &Ctx, v: &[DVec3], i: usize) -> f64 {
 #[inline]
 pub fn pressure_dv(ctx: &Ctx, p: &[f64], dt: f64, i: usize) -> DVec3 {
     let a = pair_sum(ctx, i, |j, g| g * p[j], DVec3::ZERO);
-    -dt * (a + (ctx.grad_sum[i] + ctx.contact[i].grad) * p[i])
+    -dt * (a + ctx.grad_all(i) * p[i])
 }
 
 /// Physical pressure [Pa] from the p^ form: p = p^ rho^2 / rho0 = p^ rho0 rho~^2.

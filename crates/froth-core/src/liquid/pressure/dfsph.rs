@@ -243,11 +243,6 @@ impl Work {
 ///   dv_i = -dt (sum_j V0 p_j grad W_ij + p_i (G_i + grad Psi_i)),
 ///   out_i = -dt (dv_i . (G_i + grad Psi_i) - sum_j V0 dv_j . grad W_ij).
 fn apply(ctx: &Ctx, p: &[f64], dt: f64, dv: &mut [DVec3], out: &mut [f64], pk: &mut Packed) {
-    let nb = ctx.fluid_nb;
-    let row = |i: usize| {
-        let (a, b) = (nb.start[i] as usize, nb.start[i + 1] as usize);
-        (&nb.index[a..b], &ctx.grad[a..b])
-    };
     pk.scalar
         .par_iter_mut()
         .zip(p.par_iter())
@@ -257,9 +252,9 @@ fn apply(ctx: &Ctx, p: &[f64], dt: f64, dv: &mut [DVec3], out: &mut [f64], pk: &
         .zip(pk.vector.par_iter_mut())
         .enumerate()
         .for_each(|(i, (d, r))| {
-            let (idx, scale) = row(i);
+            let (idx, scale) = ctx.row(i);
             let a = packed::weighted_offsets(scalar, i, idx, scale);
-            *d = -dt * (a + (ctx.grad_sum[i] + ctx.contact[i].grad) * p[i]);
+            *d = -dt * (a + ctx.grad_all(i) * p[i]);
             r.0[4] = d.x;
             r.0[5] = d.y;
             r.0[6] = d.z;
@@ -267,9 +262,9 @@ fn apply(ctx: &Ctx, p: &[f64], dt: f64, dv: &mut [DVec3], out: &mut [f64], pk: &
     let vector: &[PosVector] = &pk.vector;
     let dv_ro: &[DVec3] = dv;
     out.par_iter_mut().enumerate().for_each(|(i, o)| {
-        let (idx, scale) = row(i);
+        let (idx, scale) = ctx.row(i);
         let s = packed::projected_velocities(vector, i, idx, scale);
-        *o = -dt * (dv_ro[i].dot(ctx.grad_sum[i] + ctx.contact[i].grad) - s);
+        *o = -dt * (dv_ro[i].dot(ctx.grad_all(i)) - s);
     });
 }
 
@@ -313,12 +308,10 @@ fn residuals(ctx: &Ctx, mode: Mode, v: &[DVec3], residual: &mut [f64], dt: f64, 
         .zip(v)
         .all(|(r, vi)| r.0[4..7] == vi.to_array()));
     let vector: &[PosVector] = &pk.vector;
-    let nb = ctx.fluid_nb;
     let rate = |i: usize| {
-        let (a, b) = (nb.start[i] as usize, nb.start[i + 1] as usize);
-        let s = packed::projected_velocities(vector, i, &nb.index[a..b], &ctx.grad[a..b]);
-        let c = &ctx.contact[i];
-        v[i].dot(ctx.grad_sum[i] + c.grad) - s - c.v_dot_grad
+        let (idx, scale) = ctx.row(i);
+        let s = packed::projected_velocities(vector, i, idx, scale);
+        v[i].dot(ctx.grad_all(i)) - s - ctx.contact[i].v_dot_grad
     };
     residual.par_iter_mut().enumerate().for_each(|(i, e)| {
         *e = match mode {

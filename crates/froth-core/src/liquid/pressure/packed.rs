@@ -76,19 +76,51 @@ pub fn projected_velocities(rec: &[PosVector], i: usize, idx: &[u32], scale: &[f
     }
 }
 
+/// Sums `term(j, s)` over a row in two partial sums, the even pairs' and the odd pairs' (an
+/// odd row's last pair goes to the even sum), with `add`. Every version's loop: kept in
+/// registers, two independent chains of additions.
+#[inline(always)]
+fn even_odd<A: Copy>(
+    idx: &[u32],
+    scale: &[f32],
+    zero: A,
+    add: impl Fn(A, A) -> A,
+    term: impl Fn(u32, f32) -> A,
+) -> (A, A) {
+    let (mut e, mut o) = (zero, zero);
+    for (j2, s2) in idx.chunks_exact(2).zip(scale.chunks_exact(2)) {
+        e = add(e, term(j2[0], s2[0]));
+        o = add(o, term(j2[1], s2[1]));
+    }
+    if idx.len() % 2 == 1 {
+        let k = idx.len() - 1;
+        e = add(e, term(idx[k], scale[k]));
+    }
+    (e, o)
+}
+
 #[cfg(target_arch = "x86_64")]
 mod sse2 {
-    use super::{PosScalar, PosVector};
+    use super::{even_odd, PosScalar, PosVector};
     use glam::DVec3;
     use std::arch::x86_64::*;
 
-    #[inline]
-    unsafe fn lo(v: __m128d) -> f64 {
-        _mm_cvtsd_f64(v)
+    type Lanes = (__m128d, __m128d);
+
+    #[inline(always)]
+    unsafe fn add(a: Lanes, b: Lanes) -> Lanes {
+        (_mm_add_pd(a.0, b.0), _mm_add_pd(a.1, b.1))
     }
-    #[inline]
-    unsafe fn hi(v: __m128d) -> f64 {
-        _mm_cvtsd_f64(_mm_unpackhi_pd(v, v))
+
+    /// (x, y) and (z, -) of the sum of the even and odd partial sums.
+    #[inline(always)]
+    unsafe fn total(e: Lanes, o: Lanes) -> [f64; 3] {
+        let (s01, s23) = add(e, o);
+        [
+            _mm_cvtsd_f64(s01),
+            _mm_cvtsd_f64(_mm_unpackhi_pd(s01, s01)),
+            _mm_cvtsd_f64(s23),
+        ]
     }
 
     #[inline]
@@ -101,49 +133,25 @@ mod sse2 {
         let base = rec.as_ptr() as *const f64;
         let xi = rec[i].0;
         let (xi01, xi23) = (_mm_set_pd(xi[1], xi[0]), _mm_set_pd(0.0, xi[2]));
-        // Two partial sums a lane, (x, y) and (z, -), for even and odd pairs (in registers: an
-        // array indexed by the pair's parity was kept on the stack).
-        let term = |j: u32, s: f32| -> (__m128d, __m128d) {
-            assert!((j as usize) < rec.len(), "neighbour index out of the store");
-            let pj = base.add(4 * j as usize);
-            let xj01 = _mm_load_pd(pj);
-            let xj23 = _mm_load_pd(pj.add(2));
-            // s p_j in both lanes
-            let sp = _mm_mul_pd(_mm_set1_pd(s as f64), _mm_unpackhi_pd(xj23, xj23));
-            (
-                _mm_mul_pd(_mm_sub_pd(xi01, xj01), sp),
-                _mm_mul_pd(_mm_sub_pd(xi23, xj23), sp),
-            )
-        };
-        let (mut e01, mut e23, mut o01, mut o23) = (
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
+        let zero = (_mm_setzero_pd(), _mm_setzero_pd());
+        let (e, o) = even_odd(
+            idx,
+            scale,
+            zero,
+            |a, b| add(a, b),
+            |j, s| {
+                assert!((j as usize) < rec.len(), "neighbour index out of the store");
+                let pj = base.add(4 * j as usize);
+                let (xj01, xj23) = (_mm_load_pd(pj), _mm_load_pd(pj.add(2)));
+                // s p_j in both lanes
+                let sp = _mm_mul_pd(_mm_set1_pd(s as f64), _mm_unpackhi_pd(xj23, xj23));
+                (
+                    _mm_mul_pd(_mm_sub_pd(xi01, xj01), sp),
+                    _mm_mul_pd(_mm_sub_pd(xi23, xj23), sp),
+                )
+            },
         );
-        let pairs = idx.len() / 2;
-        for k in 0..pairs {
-            let (t01, t23) = term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k));
-            e01 = _mm_add_pd(e01, t01);
-            e23 = _mm_add_pd(e23, t23);
-            let (t01, t23) = term(
-                *idx.get_unchecked(2 * k + 1),
-                *scale.get_unchecked(2 * k + 1),
-            );
-            o01 = _mm_add_pd(o01, t01);
-            o23 = _mm_add_pd(o23, t23);
-        }
-        if idx.len() % 2 == 1 {
-            let k = idx.len() - 1;
-            let (t01, t23) = term(idx[k], scale[k]);
-            e01 = _mm_add_pd(e01, t01);
-            e23 = _mm_add_pd(e23, t23);
-        }
-        let a01 = [e01, o01];
-        let a23 = [e23, o23];
-        let s01 = _mm_add_pd(a01[0], a01[1]);
-        let s23 = _mm_add_pd(a23[0], a23[1]);
-        DVec3::new(lo(s01), hi(s01), lo(s23))
+        DVec3::from_array(total(e, o))
     }
 
     #[inline]
@@ -156,45 +164,25 @@ mod sse2 {
         let base = rec.as_ptr() as *const f64;
         let xi = rec[i].0;
         let (xi01, xi23) = (_mm_set_pd(xi[1], xi[0]), _mm_set_pd(0.0, xi[2]));
-        let term = |j: u32, s: f32| -> (__m128d, __m128d) {
-            assert!((j as usize) < rec.len(), "neighbour index out of the store");
-            let pj = base.add(8 * j as usize);
-            let d01 = _mm_sub_pd(xi01, _mm_load_pd(pj));
-            let d23 = _mm_sub_pd(xi23, _mm_load_pd(pj.add(2)));
-            let s2 = _mm_set1_pd(s as f64);
-            let v01 = _mm_mul_pd(_mm_load_pd(pj.add(4)), s2);
-            let v23 = _mm_mul_pd(_mm_load_pd(pj.add(6)), s2);
-            (_mm_mul_pd(d01, v01), _mm_mul_pd(d23, v23))
-        };
-        let (mut e01, mut e23, mut o01, mut o23) = (
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
+        let zero = (_mm_setzero_pd(), _mm_setzero_pd());
+        let (e, o) = even_odd(
+            idx,
+            scale,
+            zero,
+            |a, b| add(a, b),
+            |j, s| {
+                assert!((j as usize) < rec.len(), "neighbour index out of the store");
+                let pj = base.add(8 * j as usize);
+                let d01 = _mm_sub_pd(xi01, _mm_load_pd(pj));
+                let d23 = _mm_sub_pd(xi23, _mm_load_pd(pj.add(2)));
+                let s2 = _mm_set1_pd(s as f64);
+                let v01 = _mm_mul_pd(_mm_load_pd(pj.add(4)), s2);
+                let v23 = _mm_mul_pd(_mm_load_pd(pj.add(6)), s2);
+                (_mm_mul_pd(d01, v01), _mm_mul_pd(d23, v23))
+            },
         );
-        let pairs = idx.len() / 2;
-        for k in 0..pairs {
-            let (t01, t23) = term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k));
-            e01 = _mm_add_pd(e01, t01);
-            e23 = _mm_add_pd(e23, t23);
-            let (t01, t23) = term(
-                *idx.get_unchecked(2 * k + 1),
-                *scale.get_unchecked(2 * k + 1),
-            );
-            o01 = _mm_add_pd(o01, t01);
-            o23 = _mm_add_pd(o23, t23);
-        }
-        if idx.len() % 2 == 1 {
-            let k = idx.len() - 1;
-            let (t01, t23) = term(idx[k], scale[k]);
-            e01 = _mm_add_pd(e01, t01);
-            e23 = _mm_add_pd(e23, t23);
-        }
-        let a01 = [e01, o01];
-        let a23 = [e23, o23];
-        let s01 = _mm_add_pd(a01[0], a01[1]);
-        let s23 = _mm_add_pd(a23[0], a23[1]);
-        (lo(s01) + hi(s01)) + lo(s23)
+        let a = total(e, o);
+        (a[0] + a[1]) + a[2]
     }
 }
 
@@ -203,27 +191,22 @@ mod sse2 {
 /// x86_64 (a test checks it).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{PosScalar, PosVector};
+    use super::{even_odd, PosScalar, PosVector};
     use glam::DVec3;
     use std::arch::x86_64::*;
-    use std::sync::OnceLock;
 
-    /// Whether this processor has AVX2 (asked once), unless `FROTH_NO_AVX2` is set (to compare
-    /// the two versions).
+    /// Whether the AVX2 versions run (the neighbour search's detection, one for the engine).
     #[inline]
     pub fn available() -> bool {
-        static HAS: OnceLock<bool> = OnceLock::new();
-        *HAS.get_or_init(|| {
-            std::env::var_os("FROTH_NO_AVX2").is_none() && is_x86_feature_detected!("avx2")
-        })
+        froth_nsearch::has_avx2()
     }
 
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    unsafe fn lanes(v: __m256d) -> [f64; 4] {
+    /// x, y, z of the sum of the even and odd partial sums.
+    #[inline(always)]
+    unsafe fn total(e: __m256d, o: __m256d) -> [f64; 3] {
         let mut out = [0.0; 4];
-        _mm256_storeu_pd(out.as_mut_ptr(), v);
-        out
+        _mm256_storeu_pd(out.as_mut_ptr(), _mm256_add_pd(e, o));
+        [out[0], out[1], out[2]]
     }
 
     #[target_feature(enable = "avx2")]
@@ -236,33 +219,15 @@ mod avx2 {
         let base = rec.as_ptr() as *const f64;
         let xi = rec[i].0;
         let xi4 = _mm256_set_pd(0.0, xi[2], xi[1], xi[0]);
-        let term = |j: u32, s: f32| -> __m256d {
+        let add = |a, b| _mm256_add_pd(a, b);
+        let (e, o) = even_odd(idx, scale, _mm256_setzero_pd(), add, |j, s| {
             assert!((j as usize) < rec.len(), "neighbour index out of the store");
             let xj = _mm256_load_pd(base.add(4 * j as usize));
             // s p_j in every lane
             let sp = _mm256_mul_pd(_mm256_set1_pd(s as f64), _mm256_permute4x64_pd(xj, 0xff));
             _mm256_mul_pd(_mm256_sub_pd(xi4, xj), sp)
-        };
-        let (mut e, mut o) = (_mm256_setzero_pd(), _mm256_setzero_pd());
-        for k in 0..idx.len() / 2 {
-            e = _mm256_add_pd(
-                e,
-                term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k)),
-            );
-            o = _mm256_add_pd(
-                o,
-                term(
-                    *idx.get_unchecked(2 * k + 1),
-                    *scale.get_unchecked(2 * k + 1),
-                ),
-            );
-        }
-        if idx.len() % 2 == 1 {
-            let k = idx.len() - 1;
-            e = _mm256_add_pd(e, term(idx[k], scale[k]));
-        }
-        let a = lanes(_mm256_add_pd(e, o));
-        DVec3::new(a[0], a[1], a[2])
+        });
+        DVec3::from_array(total(e, o))
     }
 
     #[target_feature(enable = "avx2")]
@@ -275,68 +240,47 @@ mod avx2 {
         let base = rec.as_ptr() as *const f64;
         let xi = rec[i].0;
         let xi4 = _mm256_set_pd(0.0, xi[2], xi[1], xi[0]);
-        let term = |j: u32, s: f32| -> __m256d {
+        let add = |a, b| _mm256_add_pd(a, b);
+        let (e, o) = even_odd(idx, scale, _mm256_setzero_pd(), add, |j, s| {
             assert!((j as usize) < rec.len(), "neighbour index out of the store");
             let pj = base.add(8 * j as usize);
             let d = _mm256_sub_pd(xi4, _mm256_load_pd(pj));
             let v = _mm256_mul_pd(_mm256_load_pd(pj.add(4)), _mm256_set1_pd(s as f64));
             _mm256_mul_pd(d, v)
-        };
-        let (mut e, mut o) = (_mm256_setzero_pd(), _mm256_setzero_pd());
-        for k in 0..idx.len() / 2 {
-            e = _mm256_add_pd(
-                e,
-                term(*idx.get_unchecked(2 * k), *scale.get_unchecked(2 * k)),
-            );
-            o = _mm256_add_pd(
-                o,
-                term(
-                    *idx.get_unchecked(2 * k + 1),
-                    *scale.get_unchecked(2 * k + 1),
-                ),
-            );
-        }
-        if idx.len() % 2 == 1 {
-            let k = idx.len() - 1;
-            e = _mm256_add_pd(e, term(idx[k], scale[k]));
-        }
-        let a = lanes(_mm256_add_pd(e, o));
+        });
+        let a = total(e, o);
         (a[0] + a[1]) + a[2]
     }
 }
 
 #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
 mod portable {
-    use super::{PosScalar, PosVector};
+    use super::{even_odd, PosScalar, PosVector};
     use glam::DVec3;
+
+    fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+    }
 
     /// The lanes of the SSE2 version, one by one, in its order.
     pub fn weighted_offsets(rec: &[PosScalar], i: usize, idx: &[u32], scale: &[f32]) -> DVec3 {
         let xi = rec[i].0;
-        let mut a = [[0.0f64; 3]; 2];
-        for (k, (&j, &s)) in idx.iter().zip(scale).enumerate() {
+        let (e, o) = even_odd(idx, scale, [0.0; 3], add, |j, s| {
             let xj = rec[j as usize].0;
             let sp = s as f64 * xj[3];
-            let q = k & 1;
-            for c in 0..3 {
-                a[q][c] += (xi[c] - xj[c]) * sp;
-            }
-        }
-        DVec3::new(a[0][0] + a[1][0], a[0][1] + a[1][1], a[0][2] + a[1][2])
+            [0, 1, 2].map(|c| (xi[c] - xj[c]) * sp)
+        });
+        DVec3::from_array(add(e, o))
     }
 
     pub fn projected_velocities(rec: &[PosVector], i: usize, idx: &[u32], scale: &[f32]) -> f64 {
         let xi = rec[i].0;
-        let mut a = [[0.0f64; 3]; 2];
-        for (k, (&j, &s)) in idx.iter().zip(scale).enumerate() {
+        let (e, o) = even_odd(idx, scale, [0.0; 3], add, |j, s| {
             let r = rec[j as usize].0;
-            let q = k & 1;
-            for c in 0..3 {
-                a[q][c] += (xi[c] - r[c]) * (r[4 + c] * s as f64);
-            }
-        }
-        let s = [a[0][0] + a[1][0], a[0][1] + a[1][1], a[0][2] + a[1][2]];
-        (s[0] + s[1]) + s[2]
+            [0, 1, 2].map(|c| (xi[c] - r[c]) * (r[4 + c] * s as f64))
+        });
+        let a = add(e, o);
+        (a[0] + a[1]) + a[2]
     }
 }
 
