@@ -73,12 +73,18 @@ pub fn solve(
     work.resize(n);
     work.packed.pack(ctx.x, v_star);
     let dt2 = dt * dt;
-    // Residuals at zero pressure decide the first active set (keeping the warm-start pressure
-    // of uncompressed bulk particles was tried and dropped: docs/design/pressure-solver.md).
+    // The first active set: the particles compressed at zero pressure and, in the density
+    // solve, those that carried pressure last step unless they are expanded by more than
+    // WARM_BAND (free-surface particles, short of neighbours). See WARM_BAND.
     residuals(ctx, mode, v_star, residual, dt, &work.packed);
     let b: &[f64] = residual;
+    let band = match mode {
+        Mode::Density(_) => Some(WARM_BAND),
+        Mode::Divergence { .. } => None,
+    };
     for (i, pi) in p.iter_mut().enumerate() {
-        work.active[i] = b[i] > 0.0;
+        let warm = band.is_some_and(|w| pi.is_finite() && *pi > 0.0 && b[i] > -w);
+        work.active[i] = b[i] > 0.0 || warm;
         if !work.active[i] || !pi.is_finite() {
             *pi = 0.0;
         }
@@ -207,6 +213,24 @@ pub fn solve(
     report.error = total / n as f64;
     report
 }
+
+/// How far below zero a particle's residual at zero pressure may lie, in the constant-density
+/// solve, for its warm-start pressure to be kept in the first active set (a predicted density
+/// deficit of 5 %). Inside a liquid at rest v* compresses nothing (gravity's v* = g dt has no
+/// divergence) and the densities scatter within the tolerance about rest, so about half the
+/// bulk has b <= 0: taking only b > 0 threw away half the hydrostatic pressure every step, and
+/// the benchmark's 25k column at rest needed 13.2 CG iterations a step to rebuild it (7.1 with
+/// the band; 5.5 -> 4.0 over its flow). Keeping every particle with pressure fails the other
+/// way: a free-surface particle short of neighbours (b of -0.1 to -0.5) cannot reach e = 0
+/// without pulling, and the first step of an initial block spent 100 iterations.
+///
+/// The divergence solve keeps no band: its residual is a density change over one step, a few
+/// 1e-4, so any band keeps every particle that carried pressure, expanded ones included, and
+/// holds their divergence at zero: an expanded region can then not close up again. In the ale
+/// preview the bulk of the pour sat at 0.79-0.83 of rest density with 500-1000 Pa and the mug
+/// overflowed, 174 of 3,348 particles lost (`tests/test_pour.py`; a band on the current
+/// density instead of the residual still lost 2 and kept the bulk at 0.86 mid-pour).
+const WARM_BAND: f64 = 0.05;
 
 /// The linear solve aims below the tolerance so that the complementarity error, which also
 /// counts particles that changed sides, still meets it.
