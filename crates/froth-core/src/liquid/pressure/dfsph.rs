@@ -94,6 +94,13 @@ pub fn solve(
     // (both are linear in p), so a round needs no extra pass to check the whole problem and the
     // final velocities need none either.
     let mut fresh = false;
+    // No pressure to start from (a first step, no warm start, nothing compressed): A 0 = 0
+    // and dv(0) = 0 without the two passes.
+    if p.par_iter().all(|&x| x == 0.0) {
+        work.dvp.par_iter_mut().for_each(|d| *d = DVec3::ZERO);
+        work.app.par_iter_mut().for_each(|a| *a = 0.0);
+        fresh = true;
+    }
     let mut total = 0.0;
     for _round in 0..8 {
         if !fresh {
