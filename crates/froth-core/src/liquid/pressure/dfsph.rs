@@ -82,6 +82,7 @@ pub fn solve(
         Mode::Density(_) => Some(WARM_BAND),
         Mode::Divergence { .. } => None,
     };
+    let mut all_zero = true;
     for (i, pi) in p.iter_mut().enumerate() {
         let warm = band.is_some_and(|w| pi.is_finite() && *pi > 0.0 && b[i] > -w);
         work.active[i] = b[i] > 0.0 || warm;
@@ -89,6 +90,7 @@ pub fn solve(
             *pi = 0.0;
         }
         *pi = pi.max(0.0);
+        all_zero &= *pi == 0.0;
     }
     // `app` = A p and `dvp` = dv(p) for the current p, kept up to date along the CG updates
     // (both are linear in p), so a round needs no extra pass to check the whole problem and the
@@ -96,7 +98,7 @@ pub fn solve(
     let mut fresh = false;
     // No pressure to start from (a first step, no warm start, nothing compressed): A 0 = 0
     // and dv(0) = 0 without the two passes.
-    if p.par_iter().all(|&x| x == 0.0) {
+    if all_zero {
         work.dvp.par_iter_mut().for_each(|d| *d = DVec3::ZERO);
         work.app.par_iter_mut().for_each(|a| *a = 0.0);
         fresh = true;

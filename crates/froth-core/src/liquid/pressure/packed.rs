@@ -123,16 +123,20 @@ mod sse2 {
         ]
     }
 
-    #[inline]
-    pub unsafe fn weighted_offsets(
-        rec: &[PosScalar],
+    /// One row's sum of `term(x_i - x_j, &record_j, s)` in (x, y) and (z, -) lanes, records of
+    /// `stride` f64 starting with the position.
+    #[inline(always)]
+    unsafe fn row_sum<R>(
+        rec: &[R],
+        stride: usize,
         i: usize,
         idx: &[u32],
         scale: &[f32],
-    ) -> DVec3 {
+        term: impl Fn(Lanes, *const f64, f32) -> Lanes,
+    ) -> [f64; 3] {
         let base = rec.as_ptr() as *const f64;
-        let xi = rec[i].0;
-        let (xi01, xi23) = (_mm_set_pd(xi[1], xi[0]), _mm_set_pd(0.0, xi[2]));
+        let xi = base.add(stride * i);
+        let (xi01, xi23) = (_mm_loadu_pd(xi), _mm_set_pd(0.0, *xi.add(2)));
         let zero = (_mm_setzero_pd(), _mm_setzero_pd());
         let (e, o) = even_odd(
             idx,
@@ -141,17 +145,30 @@ mod sse2 {
             |a, b| add(a, b),
             |j, s| {
                 assert!((j as usize) < rec.len(), "neighbour index out of the store");
-                let pj = base.add(4 * j as usize);
-                let (xj01, xj23) = (_mm_load_pd(pj), _mm_load_pd(pj.add(2)));
-                // s p_j in both lanes
-                let sp = _mm_mul_pd(_mm_set1_pd(s as f64), _mm_unpackhi_pd(xj23, xj23));
-                (
-                    _mm_mul_pd(_mm_sub_pd(xi01, xj01), sp),
-                    _mm_mul_pd(_mm_sub_pd(xi23, xj23), sp),
-                )
+                let pj = base.add(stride * j as usize);
+                let d = (
+                    _mm_sub_pd(xi01, _mm_load_pd(pj)),
+                    _mm_sub_pd(xi23, _mm_load_pd(pj.add(2))),
+                );
+                term(d, pj, s)
             },
         );
-        DVec3::from_array(total(e, o))
+        total(e, o)
+    }
+
+    #[inline]
+    pub unsafe fn weighted_offsets(
+        rec: &[PosScalar],
+        i: usize,
+        idx: &[u32],
+        scale: &[f32],
+    ) -> DVec3 {
+        let a = row_sum(rec, 4, i, idx, scale, |(d01, d23), pj, s| {
+            // s p_j in both lanes
+            let sp = _mm_mul_pd(_mm_set1_pd(s as f64), _mm_load1_pd(pj.add(3)));
+            (_mm_mul_pd(d01, sp), _mm_mul_pd(d23, sp))
+        });
+        DVec3::from_array(a)
     }
 
     #[inline]
@@ -161,34 +178,16 @@ mod sse2 {
         idx: &[u32],
         scale: &[f32],
     ) -> f64 {
-        let base = rec.as_ptr() as *const f64;
-        let xi = rec[i].0;
-        let (xi01, xi23) = (_mm_set_pd(xi[1], xi[0]), _mm_set_pd(0.0, xi[2]));
-        let zero = (_mm_setzero_pd(), _mm_setzero_pd());
-        let (e, o) = even_odd(
-            idx,
-            scale,
-            zero,
-            |a, b| add(a, b),
-            |j, s| {
-                assert!((j as usize) < rec.len(), "neighbour index out of the store");
-                let pj = base.add(8 * j as usize);
-                let d01 = _mm_sub_pd(xi01, _mm_load_pd(pj));
-                let d23 = _mm_sub_pd(xi23, _mm_load_pd(pj.add(2)));
-                let s2 = _mm_set1_pd(s as f64);
-                let v01 = _mm_mul_pd(_mm_load_pd(pj.add(4)), s2);
-                let v23 = _mm_mul_pd(_mm_load_pd(pj.add(6)), s2);
-                (_mm_mul_pd(d01, v01), _mm_mul_pd(d23, v23))
-            },
-        );
-        let a = total(e, o);
+        let a = row_sum(rec, 8, i, idx, scale, |(d01, d23), pj, s| {
+            let s2 = _mm_set1_pd(s as f64);
+            let v01 = _mm_mul_pd(_mm_load_pd(pj.add(4)), s2);
+            let v23 = _mm_mul_pd(_mm_load_pd(pj.add(6)), s2);
+            (_mm_mul_pd(d01, v01), _mm_mul_pd(d23, v23))
+        });
         (a[0] + a[1]) + a[2]
     }
 }
 
-/// The same lanes four wide: a whole record half in one register. AVX2 without FMA, so each
-/// lane does the SSE2 version's operations in its order and the bits are the same on any
-/// x86_64 (a test checks it).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{even_odd, PosScalar, PosVector};
