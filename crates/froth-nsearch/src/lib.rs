@@ -296,8 +296,9 @@ pub fn has_avx2() -> bool {
 /// their cell, so the gather (cell lookups, index indirection, scattered position loads) is done
 /// once a cell rather than once a query, and each query's distance test runs over contiguous
 /// columns that the compiler vectorises.
+/// Public so that other searches over a grid (the bubbles' pairs) share it.
 #[derive(Default)]
-struct Candidates {
+pub struct Candidates {
     /// Cell coordinates the columns were gathered for (None: nothing gathered yet).
     cell: Option<[usize; 3]>,
     j: Vec<u32>,
@@ -308,7 +309,7 @@ struct Candidates {
 
 impl Candidates {
     /// Makes the columns hold the candidates of `x`'s cell (a no-op if they already do).
-    fn gather(&mut self, grid: &Grid, x: DVec3, positions: &[DVec3]) {
+    pub fn gather(&mut self, grid: &Grid, x: DVec3, positions: &[DVec3]) {
         let c = grid.cell_coords(x);
         if self.cell == Some(c) {
             return;
@@ -340,7 +341,7 @@ impl Candidates {
     /// neighbour, in no pattern a branch predictor can learn: a branch on each test spent most
     /// of the search in mispredictions, and a branch-free compaction that wrote every candidate
     /// and advanced over the kept ones still cost a store and an update per candidate.
-    fn collect(
+    pub fn collect(
         &self,
         x: DVec3,
         radius: f64,

@@ -7,7 +7,7 @@
 //! same result). Bonds live across steps as a sorted list of id pairs: stable ids, not indices,
 //! because bubbles are added, merged and removed between steps.
 
-use froth_nsearch::Grid;
+use froth_nsearch::{Candidates, Grid};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -25,15 +25,6 @@ pub struct Pairs {
 impl Pairs {
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
         self.start[i] as usize..self.start[i + 1] as usize
-    }
-}
-
-#[inline]
-fn key(a: u64, b: u64) -> (u64, u64) {
-    if a < b {
-        (a, b)
-    } else {
-        (b, a)
     }
 }
 
@@ -167,6 +158,8 @@ pub fn build_within(
             let mut js = Vec::new();
             let mut bs = Vec::new();
             let mut back = Vec::new();
+            let mut cand = Candidates::default();
+            let mut found = Vec::new();
             for i in lo_i..hi_i {
                 let partners = &adj[adj_start[i] as usize..adj_start[i + 1] as usize];
                 let small = is_small(i);
@@ -193,7 +186,18 @@ pub fn build_within(
                     }
                 };
                 if small {
-                    grid.for_each_candidate(x[i], &mut visit);
+                    // A small bubble's partners are small (the others come back from their
+                    // own search): none is further than r_i + travel_i + margin + r_cut +
+                    // travel_cut, so the candidates of its cell's 27 (gathered once a cell)
+                    // are cut to that distance by one vectorised test, then judged exactly,
+                    // in the same order as a visit of every candidate.
+                    let far = r[i] + travel[i] + margin + reach.r_cut + reach.travel_cut;
+                    cand.gather(grid, x[i], x);
+                    found.clear();
+                    cand.collect(x[i], far * (1.0 + 1e-12), i, &mut found, None);
+                    for &j in &found {
+                        visit(j as usize);
+                    }
                 } else {
                     let far = r[i] + r_max + travel[i] + t_max + margin;
                     grid.for_each_candidate_within(x[i], far, &mut visit);
@@ -256,14 +260,15 @@ pub fn build_within(
 
 /// The bonds that hold after a step: bonded entries whose bubbles are both still dry.
 pub fn surviving_bonds(p: &Pairs, id: &[u64], dry: &[bool]) -> Vec<(u64, u64)> {
+    // Each bond is in both rows; the row of the lower id gives it (no duplicates to remove).
     let mut out: Vec<(u64, u64)> = (0..p.j.len())
-        .filter(|&k| {
+        .into_par_iter()
+        .filter_map(|k| {
             let (i, j) = (p.row[k] as usize, p.j[k] as usize);
-            p.bonded[k] && id[i] < id[j] && dry[i] && dry[j]
+            (p.bonded[k] && id[i] < id[j] && dry[i] && dry[j]).then(|| (id[i], id[j]))
         })
-        .map(|k| key(id[p.row[k] as usize], id[p.j[k] as usize]))
         .collect();
-    out.sort_unstable();
+    out.par_sort_unstable();
     out.dedup();
     out
 }
@@ -271,6 +276,15 @@ pub fn surviving_bonds(p: &Pairs, id: &[u64], dry: &[bool]) -> Vec<(u64, u64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[inline]
+    fn key(a: u64, b: u64) -> (u64, u64) {
+        if a < b {
+            (a, b)
+        } else {
+            (b, a)
+        }
+    }
     use crate::random::uniform;
 
     /// `n` bubbles at random in a cube of `side` (stream `seed`): 3 % large, of radius

@@ -23,6 +23,7 @@ use super::{radius_of, Bubble, BubbleParticles};
 use crate::params::BubbleParams;
 use crate::random::{self, stream};
 use glam::DVec3;
+use rayon::prelude::*;
 
 /// Immersion s in [0, 1] from the liquid fraction phi: 0 below phi = 0.25, 1 above 0.75,
 /// linear between, so s = 1/2 for a bubble centred on a flat surface (half of it submerged).
@@ -64,57 +65,88 @@ pub fn events(
     let mut out = Vec::new();
     if p.burst_half_life > 0.0 {
         let chance = random::chance(std::f64::consts::LN_2 / p.burst_half_life, dt);
-        for i in 0..n {
-            if b.dry[i] && random::uniform(seed, stream::BURSTING, b.id[i], step, 0) < chance {
-                used[i] = true;
-                out.push(Event::Burst { i });
-            }
+        let burst: Vec<usize> = (0..n)
+            .into_par_iter()
+            .filter(|&i| {
+                b.dry[i] && random::uniform(seed, stream::BURSTING, b.id[i], step, 0) < chance
+            })
+            .collect();
+        for i in burst {
+            used[i] = true;
+            out.push(Event::Burst { i });
         }
     }
     if p.coalescence_rate > 0.0 || p.splitting_rate > 0.0 {
         let c_merge = random::chance(p.coalescence_rate, dt);
         let c_split = random::chance(p.splitting_rate, dt);
-        // Touching pairs, once each, in id order.
-        let mut touching: Vec<(u64, u64, usize, usize)> = Vec::new();
-        for k in 0..pairs.j.len() {
-            let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
-            if b.id[i] < b.id[j] && (b.x[i] - b.x[j]).length() < radius[i] + radius[j] {
-                touching.push((b.id[i], b.id[j], i, j));
-            }
-        }
-        touching.sort_unstable();
-        for (a, c, i, j) in touching {
+        // Each touching pair (once, from the row of its lower id) draws what it would do,
+        // independently of the others (in parallel: a draw depends on the ids and the step
+        // only); the few that drew an event are then resolved in id order, so that a bubble
+        // takes part in one event at most. The same as visiting every touching pair in id
+        // order, since a pair that drew nothing changes nothing.
+        let mut drawn: Vec<(u64, u64, usize, usize, Event)> = (0..pairs.j.len())
+            .into_par_iter()
+            .filter_map(|k| {
+                let (i, j) = (pairs.row[k] as usize, pairs.j[k] as usize);
+                let (a, c) = (b.id[i], b.id[j]);
+                if a >= c || (b.x[i] - b.x[j]).length() >= radius[i] + radius[j] {
+                    return None;
+                }
+                let (big, small) = if b.gas[i] > b.gas[j] || (b.gas[i] == b.gas[j] && a < c) {
+                    (i, j)
+                } else {
+                    (j, i)
+                };
+                if c_merge > 0.0 && random::uniform(seed, stream::COALESCENCE, a, c, step) < c_merge
+                {
+                    return Some((
+                        a,
+                        c,
+                        i,
+                        j,
+                        Event::Merge {
+                            keep: big,
+                            gone: small,
+                        },
+                    ));
+                }
+                if c_split > 0.0
+                    && radius_of(0.5 * b.gas[big]) >= p.min_split_radius
+                    && random::uniform(seed, stream::SPLITTING, a, c, step) < c_split
+                {
+                    let id = b.id[big];
+                    let u = random::uniform(seed, stream::SPLIT_DIRECTION, id, step, 0);
+                    let w = random::uniform(seed, stream::SPLIT_DIRECTION, id, step, 1);
+                    let z = 2.0 * u - 1.0;
+                    let phi = 2.0 * std::f64::consts::PI * w;
+                    let s = (1.0 - z * z).max(0.0).sqrt();
+                    return Some((
+                        a,
+                        c,
+                        i,
+                        j,
+                        Event::Split {
+                            i: big,
+                            direction: DVec3::new(s * phi.cos(), s * phi.sin(), z),
+                        },
+                    ));
+                }
+                None
+            })
+            .collect();
+        drawn.sort_unstable_by_key(|e| (e.0, e.1));
+        for (_, _, i, j, ev) in drawn {
             if used[i] || used[j] {
                 continue;
             }
-            let (big, small) = if b.gas[i] > b.gas[j] || (b.gas[i] == b.gas[j] && a < c) {
-                (i, j)
-            } else {
-                (j, i)
-            };
-            if c_merge > 0.0 && random::uniform(seed, stream::COALESCENCE, a, c, step) < c_merge {
-                used[i] = true;
-                used[j] = true;
-                out.push(Event::Merge {
-                    keep: big,
-                    gone: small,
-                });
-            } else if c_split > 0.0
-                && radius_of(0.5 * b.gas[big]) >= p.min_split_radius
-                && random::uniform(seed, stream::SPLITTING, a, c, step) < c_split
-            {
-                used[big] = true;
-                let id = b.id[big];
-                let u = random::uniform(seed, stream::SPLIT_DIRECTION, id, step, 0);
-                let w = random::uniform(seed, stream::SPLIT_DIRECTION, id, step, 1);
-                let z = 2.0 * u - 1.0;
-                let phi = 2.0 * std::f64::consts::PI * w;
-                let s = (1.0 - z * z).max(0.0).sqrt();
-                out.push(Event::Split {
-                    i: big,
-                    direction: DVec3::new(s * phi.cos(), s * phi.sin(), z),
-                });
+            match ev {
+                Event::Split { i: big, .. } => used[big] = true,
+                _ => {
+                    used[i] = true;
+                    used[j] = true;
+                }
             }
+            out.push(ev);
         }
     }
     out

@@ -36,7 +36,6 @@ use crate::params::BubbleParams;
 use crate::solids::Solids;
 use glam::DVec3;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What the liquid says about each bubble this step.
 #[derive(Clone, Debug, Default)]
@@ -227,15 +226,28 @@ struct Group {
     dry: Vec<bool>,
     wall_bond: Vec<bool>,
     wall_springs: Vec<[f64; 4]>,
-    /// Pair rows in local indices: partners of member i are `j[start[i]..start[i + 1]]`.
+    /// Pair rows in local indices: the entries of member i are `start[i]..start[i + 1]`, the
+    /// partner of entry k is `j[k]`, the row it belongs to `row[k]`.
     start: Vec<u32>,
     j: Vec<u32>,
-    springs: Vec<[f64; 4]>,
-    /// Bond flags, written by the row's own bubble only (so any thread count gives the same).
-    bonded: Vec<AtomicBool>,
-    /// The entry of `Pairs` each row came from.
+    row: Vec<u32>,
+    /// The entry of `Pairs` each row entry came from.
     entry: Vec<u32>,
+    /// Each pair once ("half" pairs: the entry of the row of its lower member): its members
+    /// `hi` < `hj`, springs, bond flag (written by the pair's own task only, so any thread
+    /// count gives the same) and the force on `hi` of the current sub-step.
+    hi: Vec<u32>,
+    hj: Vec<u32>,
+    springs: Vec<[f64; 4]>,
+    bonded: Vec<bool>,
+    force: Vec<DVec3>,
+    /// Per row entry: the half pair it reads, with `MIRRORED` set where its member is the
+    /// pair's `hj` (which receives the opposite force).
+    slot: Vec<u32>,
 }
+
+/// `Group::slot`'s flag: the entry's bubble is the pair's second member.
+const MIRRORED: u32 = 1 << 31;
 
 /// The workspace of `advance`, kept from step to step (no allocation once warm).
 #[derive(Default)]
@@ -247,6 +259,10 @@ pub struct MotionWork {
     springs: Vec<[f64; 4]>,
     parent: Vec<u32>,
     local: Vec<u32>,
+    /// Per row entry of a group: its mirror entry (the same pair in the partner's row) where
+    /// that is the pair's half, else u32::MAX; the row entry of each half pair.
+    mirror: Vec<u32>,
+    half_of: Vec<u32>,
     groups: Vec<Group>,
 }
 
@@ -272,12 +288,71 @@ struct Ctx<'a> {
     strength: f64,
 }
 
-/// One pass over a group: forces at the current state (bonds stretched beyond their strength
-/// break), then the half kick that ends a sub-step (`end`), then the half kick and drift that
-/// begin the next (`begin`). Velocity Verlet with the drag implicit in each half kick: the
-/// dashpots see the half-step velocities. Reads `x`, `v`; writes `x_next`, `v_next`.
+/// The contact force on `hi` of each half pair at the current state (bonds stretched beyond
+/// their strength break): eqs. (1), (2) and (7), with the tangential dashpot of a bond. Each
+/// pair is evaluated once: its second bubble receives exactly the opposite (the negated
+/// normal and relative velocity give the negated force bit for bit), so the pair's momentum
+/// is conserved to the last bit and half of the work is saved.
+fn pair_forces(g: &mut Group, strength: f64) {
+    let Group {
+        x,
+        v,
+        radius,
+        hi,
+        hj,
+        springs,
+        bonded,
+        force,
+        ..
+    } = g;
+    let (x, v, radius, hi, hj, springs) = (&*x, &*v, &*radius, &*hi, &*hj, &*springs);
+    force
+        .par_iter_mut()
+        .zip(bonded.par_iter_mut())
+        .enumerate()
+        .for_each(|(u, (fu, bond))| {
+            let (i, j) = (hi[u] as usize, hj[u] as usize);
+            let d = x[i] - x[j];
+            let d2 = d.length_squared();
+            let touch = radius[i] + radius[j];
+            *fu = DVec3::ZERO;
+            // Apart and not bonded: no force (the common case of a skin pair).
+            if !*bond && d2 > touch * touch {
+                return;
+            }
+            let dist = d2.sqrt();
+            if dist <= 0.0 {
+                return;
+            }
+            let nrm = d / dist;
+            let vij = v[i] - v[j];
+            let vn_rel = vij.dot(nrm);
+            let [kc, kh, cc, ch] = springs[u];
+            let nf = collision::normal_force(touch - dist, vn_rel, kc, kh, cc, ch, *bond, strength);
+            let mut f = nrm * nf.force;
+            if *bond {
+                if nf.bond_holds {
+                    // Bonded dry foam resists shear through its films: a tangential dashpot
+                    // with the normal damping constant (wet contacts have none, as the paper
+                    // says: the liquid between them lubricates).
+                    f -= (vij - nrm * vn_rel) * ch;
+                } else {
+                    *bond = false;
+                }
+            }
+            *fu = f;
+        });
+}
+
+/// One pass over a group: forces at the current state (`pair_forces`, then the walls), then
+/// the half kick that ends a sub-step (`end`), then the half kick and drift that begin the
+/// next (`begin`). Velocity Verlet with the drag implicit in each half kick: the dashpots see
+/// the half-step velocities. Reads `x`, `v`; writes `x_next`, `v_next`.
 fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
     let strength = ctx.strength;
+    if !g.hi.is_empty() {
+        pair_forces(g, strength);
+    }
     let Group {
         x,
         v,
@@ -292,13 +367,11 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
         wall_bond,
         wall_springs,
         start,
-        j,
-        springs,
-        bonded,
+        slot,
+        force,
         ..
     } = g;
-    let (x, v, radius, start, j, springs, bonded) =
-        (&*x, &*v, &*radius, &*start, &*j, &*springs, &*bonded);
+    let (x, v, radius, start, slot, force) = (&*x, &*v, &*radius, &*start, &*slot, &*force);
     x_next
         .par_iter_mut()
         .zip(v_next.par_iter_mut())
@@ -308,36 +381,14 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
         .for_each(|(i, (((xn, vn), imp), wb))| {
             let (xi, vi, ri) = (x[i], v[i], radius[i]);
             let mut f = load[i];
-            for k in start[i] as usize..start[i + 1] as usize {
-                let jl = j[k] as usize;
-                let d = xi - x[jl];
-                let d2 = d.length_squared();
-                let bond = bonded[k].load(Ordering::Relaxed);
-                let touch = ri + radius[jl];
-                // Apart and not bonded: no force (the common case of a skin pair).
-                if !bond && d2 > touch * touch {
-                    continue;
-                }
-                let dist = d2.sqrt();
-                if dist <= 0.0 {
-                    continue;
-                }
-                let nrm = d / dist;
-                let vn_rel = (vi - v[jl]).dot(nrm);
-                let [kc, kh, cc, ch] = springs[k];
-                let nf =
-                    collision::normal_force(touch - dist, vn_rel, kc, kh, cc, ch, bond, strength);
-                f += nrm * nf.force;
-                if bond {
-                    if nf.bond_holds {
-                        // Bonded dry foam resists shear through its films: a tangential dashpot
-                        // with the normal damping constant (wet contacts have none, as the
-                        // paper says: the liquid between them lubricates).
-                        f -= ((vi - v[jl]) - nrm * vn_rel) * ch;
-                    } else {
-                        bonded[k].store(false, Ordering::Relaxed);
-                    }
-                }
+            for &s in &slot[start[i] as usize..start[i + 1] as usize] {
+                // The second member's force is the negated one: its sign bit flipped (exact,
+                // and branch-free: half of the entries are mirrored, in no order a branch
+                // predictor can learn).
+                let fu = force[(s & !MIRRORED) as usize];
+                let flip = u64::from(s >> 31) << 63;
+                let neg = |c: f64| f64::from_bits(c.to_bits() ^ flip);
+                f += DVec3::new(neg(fu.x), neg(fu.y), neg(fu.z));
             }
             // A wall bond holds only while a wall is within its reach (a bubble carried out of
             // reach has lost it).
@@ -612,21 +663,86 @@ pub fn advance_in(
         g.impulse.resize(idx.len(), DVec3::ZERO);
         g.x_next.resize(idx.len(), DVec3::ZERO);
         g.v_next.resize(idx.len(), DVec3::ZERO);
+        // The group's pair rows: its members' rows of `pairs` (ascending, so one range
+        // after another), their partners as local indices.
         g.start.clear();
-        g.j.clear();
-        g.springs.clear();
-        g.bonded.clear();
-        g.entry.clear();
         g.start.push(0);
+        let mut len = 0u32;
         for &i in idx.iter() {
-            for k in pairs.range(i as usize) {
-                g.j.push(w.local[pairs.j[k] as usize]);
-                g.springs.push(w.springs[k]);
-                g.bonded.push(AtomicBool::new(pairs.bonded[k]));
-                g.entry.push(k as u32);
-            }
-            g.start.push(g.j.len() as u32);
+            len += pairs.range(i as usize).len() as u32;
+            g.start.push(len);
         }
+        g.entry.clear();
+        g.entry.par_extend(
+            idx.par_iter()
+                .flat_map_iter(|&i| pairs.range(i as usize).map(|k| k as u32)),
+        );
+        let local = &w.local;
+        g.entry
+            .par_iter()
+            .map(|&k| local[pairs.j[k as usize] as usize])
+            .collect_into_vec(&mut g.j);
+        let start = &g.start;
+        g.row.clear();
+        g.row.par_extend(
+            (0..idx.len()).into_par_iter().flat_map_iter(|l| {
+                std::iter::repeat_n(l as u32, (start[l + 1] - start[l]) as usize)
+            }),
+        );
+        // Each pair once: the entry in the row of its lower member, or an entry whose mirror
+        // is missing (`Pairs` lists every pair in both rows; this only keeps a lone entry's
+        // force).
+        let (gj, row) = (&g.j, &g.row);
+        let mirror = |k: usize| -> Option<u32> {
+            let (i, jl) = (row[k], gj[k] as usize);
+            (start[jl]..start[jl + 1]).find(|&m| gj[m as usize] == i)
+        };
+        (0..g.j.len())
+            .into_par_iter()
+            .map(|k| {
+                if row[k] < gj[k] {
+                    u32::MAX
+                } else {
+                    mirror(k).unwrap_or(u32::MAX)
+                }
+            })
+            .collect_into_vec(&mut w.mirror);
+        g.slot.clear();
+        g.hi.clear();
+        g.hj.clear();
+        let mut half = 0u32;
+        for k in 0..g.j.len() {
+            if w.mirror[k] == u32::MAX {
+                g.slot.push(half);
+                g.hi.push(g.row[k]);
+                g.hj.push(g.j[k]);
+                w.half_of.push(k as u32);
+                half += 1;
+            } else {
+                g.slot.push(MIRRORED);
+            }
+        }
+        // A mirrored entry reads its mirror's half pair (the mirror precedes nothing in
+        // particular, so this runs once every half index is known).
+        for k in 0..g.j.len() {
+            let m = w.mirror[k];
+            if m != u32::MAX {
+                g.slot[k] = g.slot[m as usize] | MIRRORED;
+            }
+        }
+        let (springs, entry) = (&w.springs, &g.entry);
+        let half_of = &w.half_of;
+        half_of
+            .par_iter()
+            .map(|&k| springs[entry[k as usize] as usize])
+            .collect_into_vec(&mut g.springs);
+        half_of
+            .par_iter()
+            .map(|&k| pairs.bonded[entry[k as usize] as usize])
+            .collect_into_vec(&mut g.bonded);
+        w.half_of.clear();
+        g.force.clear();
+        g.force.resize(g.hi.len(), DVec3::ZERO);
         pass(g, &ctx, h, false, true);
         for _ in 1..subs {
             pass(g, &ctx, h, true, true);
@@ -640,7 +756,7 @@ pub fn advance_in(
             report.liquid_impulse[i] = g.impulse[l];
         }
         for (k, &e) in g.entry.iter().enumerate() {
-            pairs.bonded[e as usize] = g.bonded[k].load(Ordering::Relaxed);
+            pairs.bonded[e as usize] = g.bonded[(g.slot[k] & !MIRRORED) as usize];
         }
         report.substeps = report.substeps.max(subs);
         report.bubble_substeps += (g.idx.len() * subs) as u64;
@@ -929,5 +1045,146 @@ mod tests {
             );
             assert_eq!(b.wall_bond[0], kept, "bubble at x = {x}");
         }
+    }
+    /// Each pair's force is evaluated once and given to both bubbles with opposite signs: in a
+    /// bonded cluster of dry bubbles pulled apart (some bonds break) the momentum is conserved
+    /// to rounding, both rows of every pair end with the same bond flag, a pair listed in one
+    /// row only still acts on that row's bubble alone, and 1 or 3 threads give the same bits.
+    #[test]
+    fn each_pair_is_evaluated_once_with_equal_and_opposite_forces() {
+        use crate::random::uniform;
+        let mut p = BubbleParams::default();
+        p.liquid_viscosity = 1e-30;
+        p.air_viscosity = 1e-30;
+        p.drag = DragLaw::Cleary2008 {
+            coefficient: 0.0,
+            switch_reynolds: f64::INFINITY,
+        };
+        let model = Model::new(&p, DVec3::ZERO, 1000.0);
+        let r = 1e-3;
+        // 80 dry bubbles on a jittered 4 x 5 x 4 lattice a hair closer than touching.
+        let mut b = BubbleParticles::default();
+        for k in 0..80u64 {
+            let (i, j, l) = (k % 4, (k / 4) % 5, k / 20);
+            let jit = DVec3::new(
+                uniform(5, 1, k, 0, 0),
+                uniform(5, 1, k, 1, 0),
+                uniform(5, 1, k, 2, 0),
+            ) - 0.5;
+            b.push(super::super::Bubble {
+                id: k,
+                x: DVec3::new(i as f64, j as f64, l as f64) * (1.98 * r) + jit * (0.02 * r),
+                gas: volume_of(r),
+                dry: true,
+                ..Default::default()
+            });
+        }
+        let n = b.len();
+        let mut start = vec![0u32];
+        let (mut js, mut rows, mut bonded) = (vec![], vec![], vec![]);
+        for i in 0..n {
+            for j in 0..n {
+                let gap = (b.x[i] - b.x[j]).length() - 2.0 * r;
+                // Pair (0, 1) is listed in bubble 0's row only.
+                if i != j && gap < 0.3 * r && !(i == 1 && j == 0) {
+                    js.push(j as u32);
+                    rows.push(i as u32);
+                    bonded.push(gap <= 0.0);
+                }
+            }
+            start.push(js.len() as u32);
+        }
+        let pairs0 = Pairs {
+            start,
+            j: js,
+            row: rows,
+            bonded,
+        };
+        assert!(pairs0.bonded.iter().filter(|&&x| x).count() > 100);
+        // Pulled apart: the upper two layers up, the lower two down (zero sum).
+        let pull: Vec<DVec3> = (0..n)
+            .map(|i| DVec3::Z * if b.x[i].z > 3.0 * r { 2e-4 } else { -2e-4 })
+            .collect();
+        let env = Surroundings::uniform(n, 0.0);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let (mut b, mut pairs) = (b.clone(), pairs0.clone());
+                for _ in 0..20 {
+                    advance(
+                        &mut b,
+                        &vec![r; n],
+                        &mut pairs,
+                        None,
+                        &env,
+                        &model,
+                        1e-3,
+                        Some(&pull),
+                        10_000,
+                    );
+                }
+                (b, pairs)
+            })
+        };
+        let (b1, p1) = run(1);
+        let (b3, p3) = run(3);
+        assert_eq!((&b1.x, &b1.v), (&b3.x, &b3.v));
+        assert_eq!(p1.bonded, p3.bonded);
+        let broken = (0..p1.j.len())
+            .filter(|&k| pairs0.bonded[k] && !p1.bonded[k])
+            .count();
+        assert!(broken > 10, "the pull breaks bonds: {broken}");
+        // Both rows of a pair carry the same flag.
+        for k in 0..p1.j.len() {
+            let (i, j) = (p1.row[k], p1.j[k] as usize);
+            if let Some(m) = p1.range(j).find(|&m| p1.j[m] == i) {
+                assert_eq!(p1.bonded[k], p1.bonded[m], "pair {i}-{j}");
+            }
+        }
+        // Momentum: the pull sums to zero and the masses are equal, so without the lone entry
+        // (whose force on bubble 0 bubble 1 does not return) the velocities sum to zero.
+        let m = model.inertia(volume_of(r), 0.0);
+        let momentum = |b: &BubbleParticles| b.v.iter().copied().sum::<DVec3>() * m;
+        let without_lone = {
+            let mut pairs = pairs0.clone();
+            let k0 = pairs.range(0).find(|&k| pairs.j[k] == 1).unwrap();
+            pairs.j.remove(k0);
+            pairs.row.remove(k0);
+            pairs.bonded.remove(k0);
+            for s in pairs.start.iter_mut().skip(1) {
+                *s -= 1;
+            }
+            let mut bb = b.clone();
+            for _ in 0..20 {
+                advance(
+                    &mut bb,
+                    &vec![r; n],
+                    &mut pairs,
+                    None,
+                    &env,
+                    &model,
+                    1e-3,
+                    Some(&pull),
+                    10_000,
+                );
+            }
+            bb
+        };
+        let scale = m * without_lone
+            .v
+            .iter()
+            .map(|v| v.length())
+            .fold(0.0, f64::max);
+        assert!(scale > 0.0);
+        assert!(
+            momentum(&without_lone).length() <= 1e-13 * scale * n as f64,
+            "momentum {:?} (largest |m v| {scale:e})",
+            momentum(&without_lone)
+        );
+        // The lone entry acts: bubble 0 moves differently with it.
+        assert_ne!(b1.v[0], without_lone.v[0]);
     }
 }
