@@ -306,43 +306,51 @@ fn pair_forces(g: &mut Group, strength: f64) {
         ..
     } = g;
     let (x, v, radius, hi, hj, springs) = (&*x, &*v, &*radius, &*hi, &*hj, &*springs);
+    let pair = |u: usize, fu: &mut DVec3, bond: &mut bool| {
+        let (i, j) = (hi[u] as usize, hj[u] as usize);
+        let d = x[i] - x[j];
+        let d2 = d.length_squared();
+        let touch = radius[i] + radius[j];
+        *fu = DVec3::ZERO;
+        // Apart and not bonded: no force (the common case of a skin pair).
+        if !*bond && d2 > touch * touch {
+            return;
+        }
+        let dist = d2.sqrt();
+        if dist <= 0.0 {
+            return;
+        }
+        let nrm = d / dist;
+        let vij = v[i] - v[j];
+        let vn_rel = vij.dot(nrm);
+        let [kc, kh, cc, ch] = springs[u];
+        let nf = collision::normal_force(touch - dist, vn_rel, kc, kh, cc, ch, *bond, strength);
+        let mut f = nrm * nf.force;
+        if *bond {
+            if nf.bond_holds {
+                // Bonded dry foam resists shear through its films: a tangential dashpot
+                // with the normal damping constant (wet contacts have none, as the paper
+                // says: the liquid between them lubricates).
+                f -= (vij - nrm * vn_rel) * ch;
+            } else {
+                *bond = false;
+            }
+        }
+        *fu = f;
+    };
     force
-        .par_iter_mut()
-        .zip(bonded.par_iter_mut())
+        .par_chunks_mut(CHUNK)
+        .zip(bonded.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(u, (fu, bond))| {
-            let (i, j) = (hi[u] as usize, hj[u] as usize);
-            let d = x[i] - x[j];
-            let d2 = d.length_squared();
-            let touch = radius[i] + radius[j];
-            *fu = DVec3::ZERO;
-            // Apart and not bonded: no force (the common case of a skin pair).
-            if !*bond && d2 > touch * touch {
-                return;
+        .for_each(|(c, (fs, bs))| {
+            for l in 0..fs.len() {
+                pair(c * CHUNK + l, &mut fs[l], &mut bs[l]);
             }
-            let dist = d2.sqrt();
-            if dist <= 0.0 {
-                return;
-            }
-            let nrm = d / dist;
-            let vij = v[i] - v[j];
-            let vn_rel = vij.dot(nrm);
-            let [kc, kh, cc, ch] = springs[u];
-            let nf = collision::normal_force(touch - dist, vn_rel, kc, kh, cc, ch, *bond, strength);
-            let mut f = nrm * nf.force;
-            if *bond {
-                if nf.bond_holds {
-                    // Bonded dry foam resists shear through its films: a tangential dashpot
-                    // with the normal damping constant (wet contacts have none, as the paper
-                    // says: the liquid between them lubricates).
-                    f -= (vij - nrm * vn_rel) * ch;
-                } else {
-                    *bond = false;
-                }
-            }
-            *fu = f;
         });
 }
+
+/// Bubbles (or pairs) a task of `pass` takes.
+const CHUNK: usize = 512;
 
 /// One pass over a group: forces at the current state (`pair_forces`, then the walls), then
 /// the half kick that ends a sub-step (`end`), then the half kick and drift that begin the
@@ -372,61 +380,74 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
         ..
     } = g;
     let (x, v, radius, start, slot, force) = (&*x, &*v, &*radius, &*start, &*slot, &*force);
+    let bubble = |i: usize, xn: &mut DVec3, vn: &mut DVec3, imp: &mut DVec3, wb: &mut bool| {
+        let (xi, vi, ri) = (x[i], v[i], radius[i]);
+        let mut f = load[i];
+        for &s in &slot[start[i] as usize..start[i + 1] as usize] {
+            // The second member's force is the negated one: its sign bit flipped (exact,
+            // and branch-free: half of the entries are mirrored, in no order a branch
+            // predictor can learn).
+            let fu = force[(s & !MIRRORED) as usize];
+            let flip = u64::from(s >> 31) << 63;
+            let neg = |c: f64| f64::from_bits(c.to_bits() ^ flip);
+            f += DVec3::new(neg(fu.x), neg(fu.y), neg(fu.z));
+        }
+        // A wall bond holds only while a wall is within its reach (a bubble carried out of
+        // reach has lost it).
+        let mut holds = false;
+        if let (Some(s), true) = (ctx.solids, near_wall[i]) {
+            let bonded = *wb && dry[i];
+            let [kc, kh, cc, ch] = wall_springs[i];
+            let reach = ri
+                + if bonded && kh > 0.0 {
+                    strength / kh
+                } else {
+                    0.0
+                };
+            s.surfaces_near(xi, reach, |_, phi, nrm, vw| {
+                let vn_rel = (vi - vw).dot(nrm);
+                let Normal { force, bond_holds } =
+                    collision::normal_force(ri - phi, vn_rel, kc, kh, cc, ch, bonded, strength);
+                f += nrm * force;
+                if bonded && bond_holds {
+                    f -= ((vi - vw) - nrm * vn_rel) * ch;
+                }
+                holds |= bond_holds;
+            });
+        }
+        if end && *wb && dry[i] {
+            *wb = holds;
+        }
+        let mut vv = vi;
+        if end {
+            vv = kick[i].apply(vv, f, imp);
+        }
+        let mut xx = xi;
+        if begin {
+            vv = kick[i].apply(vv, f, imp);
+            xx = xi + vv * h;
+        }
+        *xn = xx;
+        *vn = vv;
+    };
+    // In chunks of bubbles, each a plain loop (a zip of four slices item by item cost more
+    // than the bubble's own work).
     x_next
-        .par_iter_mut()
-        .zip(v_next.par_iter_mut())
-        .zip(impulse.par_iter_mut())
-        .zip(wall_bond.par_iter_mut())
+        .par_chunks_mut(CHUNK)
+        .zip(v_next.par_chunks_mut(CHUNK))
+        .zip(impulse.par_chunks_mut(CHUNK))
+        .zip(wall_bond.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each(|(i, (((xn, vn), imp), wb))| {
-            let (xi, vi, ri) = (x[i], v[i], radius[i]);
-            let mut f = load[i];
-            for &s in &slot[start[i] as usize..start[i + 1] as usize] {
-                // The second member's force is the negated one: its sign bit flipped (exact,
-                // and branch-free: half of the entries are mirrored, in no order a branch
-                // predictor can learn).
-                let fu = force[(s & !MIRRORED) as usize];
-                let flip = u64::from(s >> 31) << 63;
-                let neg = |c: f64| f64::from_bits(c.to_bits() ^ flip);
-                f += DVec3::new(neg(fu.x), neg(fu.y), neg(fu.z));
+        .for_each(|(c, (((xs, vs), imps), wbs))| {
+            for l in 0..xs.len() {
+                bubble(
+                    c * CHUNK + l,
+                    &mut xs[l],
+                    &mut vs[l],
+                    &mut imps[l],
+                    &mut wbs[l],
+                );
             }
-            // A wall bond holds only while a wall is within its reach (a bubble carried out of
-            // reach has lost it).
-            let mut holds = false;
-            if let (Some(s), true) = (ctx.solids, near_wall[i]) {
-                let bonded = *wb && dry[i];
-                let [kc, kh, cc, ch] = wall_springs[i];
-                let reach = ri
-                    + if bonded && kh > 0.0 {
-                        strength / kh
-                    } else {
-                        0.0
-                    };
-                s.surfaces_near(xi, reach, |_, phi, nrm, vw| {
-                    let vn_rel = (vi - vw).dot(nrm);
-                    let Normal { force, bond_holds } =
-                        collision::normal_force(ri - phi, vn_rel, kc, kh, cc, ch, bonded, strength);
-                    f += nrm * force;
-                    if bonded && bond_holds {
-                        f -= ((vi - vw) - nrm * vn_rel) * ch;
-                    }
-                    holds |= bond_holds;
-                });
-            }
-            if end && *wb && dry[i] {
-                *wb = holds;
-            }
-            let mut vv = vi;
-            if end {
-                vv = kick[i].apply(vv, f, imp);
-            }
-            let mut xx = xi;
-            if begin {
-                vv = kick[i].apply(vv, f, imp);
-                xx = xi + vv * h;
-            }
-            *xn = xx;
-            *vn = vv;
         });
     std::mem::swap(&mut g.x, &mut g.x_next);
     std::mem::swap(&mut g.v, &mut g.v_next);
