@@ -47,23 +47,26 @@ pub fn neighbours(
     kernel: &Kernel,
     volume: f64,
 ) {
-    nb.build(at, grid, liquid_x, kernel.support(), false);
-    weights.clear();
-    weights.resize(nb.total(), 0.0);
-    let nb: &NeighborList = nb;
-    nb.rows_mut(weights)
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(c, row)| {
-            for (w, &b) in row.iter_mut().zip(nb.of(c)) {
-                let d = at[c] - liquid_x[b as usize];
+    // The weights in the search's own traversal, from the offsets its distance test made.
+    let mut none: Vec<()> = Vec::new();
+    nb.build_with(
+        at,
+        grid,
+        liquid_x,
+        kernel.support(),
+        false,
+        weights,
+        &mut none,
+        |c, _, d, row| {
+            for (w, d) in row.iter_mut().zip(d) {
                 *w = if d.dot(side[c]) > 0.0 {
                     0.0
                 } else {
                     volume * kernel.w(d.length())
                 };
             }
-        });
+        },
+    );
 }
 
 impl Liquid<'_> {

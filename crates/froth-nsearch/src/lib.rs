@@ -474,30 +474,31 @@ impl NeighborList {
             set_positions,
             radius,
             same_set,
-            None::<&mut RowData<'_, (), NoRow>>,
+            None::<&mut RowData<'_, f32, (), NoRow>>,
         );
     }
 
     /// `build`, and in the same traversal, while each row's candidates are in cache, `row(i,
     /// nb, d, out)` for every query i: `nb` its neighbours, `d` the offsets x_i - x_j in the
-    /// same order, `out` its row of `pair_data` (one f32 a neighbour, which `row` fills). Its
+    /// same order, `out` its row of `pair_data` (one value a neighbour, which `row` fills). Its
     /// return value goes to `per_query[i]`. Fusing the per-pair work a caller needs anyway
     /// (kernel values and gradients) into the search saves a second pass that would load
     /// every neighbour's position again.
     #[allow(clippy::too_many_arguments)]
-    pub fn build_with<Q, F>(
+    pub fn build_with<T, Q, F>(
         &mut self,
         queries: &[DVec3],
         grid: &Grid,
         set_positions: &[DVec3],
         radius: f64,
         same_set: bool,
-        pair_data: &mut Vec<f32>,
+        pair_data: &mut Vec<T>,
         per_query: &mut Vec<Q>,
         row: F,
     ) where
+        T: Send + Sync + Copy + Default,
         Q: Send + Sync + Copy + Default,
-        F: Fn(usize, &[u32], &[DVec3], &mut [f32]) -> Q + Sync,
+        F: Fn(usize, &[u32], &[DVec3], &mut [T]) -> Q + Sync,
     {
         let mut data = RowData {
             pair_data,
@@ -514,17 +515,18 @@ impl NeighborList {
         );
     }
 
-    fn build_impl<Q, F>(
+    fn build_impl<T, Q, F>(
         &mut self,
         queries: &[DVec3],
         grid: &Grid,
         set_positions: &[DVec3],
         radius: f64,
         same_set: bool,
-        mut data: Option<&mut RowData<'_, Q, F>>,
+        mut data: Option<&mut RowData<'_, T, Q, F>>,
     ) where
+        T: Send + Sync + Copy + Default,
         Q: Send + Sync + Copy + Default,
-        F: Fn(usize, &[u32], &[DVec3], &mut [f32]) -> Q + Sync,
+        F: Fn(usize, &[u32], &[DVec3], &mut [T]) -> Q + Sync,
     {
         assert!(
             radius <= grid.cell_size() * (1.0 + 1e-12),
@@ -536,7 +538,7 @@ impl NeighborList {
         // a chunk), which are then copied into place in parallel. (Counting first and filling
         // after took two traversals of the cells.)
         const CHUNK: usize = 512;
-        let parts: Vec<Part<Q>> = (0..n.div_ceil(CHUNK))
+        let parts: Vec<Part<T, Q>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
@@ -555,7 +557,7 @@ impl NeighborList {
                         Some(f) => {
                             near.collect(queries[i], radius, skip, &mut part.idx, Some(&mut d));
                             let b = part.idx.len();
-                            part.pair.resize(b, 0.0);
+                            part.pair.resize(b, T::default());
                             let q = f(i, &part.idx[a..b], &d, &mut part.pair[a..b]);
                             part.query.push(q);
                         }
@@ -579,7 +581,7 @@ impl NeighborList {
             .zip(parts.par_iter())
             .for_each(|(slot, p)| slot.copy_from_slice(&p.idx));
         if let Some(data) = data.as_mut() {
-            data.pair_data.resize(base as usize, 0.0);
+            data.pair_data.resize(base as usize, T::default());
             split_rows(data.pair_data, parts.iter().map(|p| p.pair.len()))
                 .into_par_iter()
                 .zip(parts.par_iter())
@@ -594,8 +596,8 @@ impl NeighborList {
 }
 
 /// What `build_with` fills besides the lists.
-struct RowData<'a, Q, F> {
-    pair_data: &'a mut Vec<f32>,
+struct RowData<'a, T, Q, F> {
+    pair_data: &'a mut Vec<T>,
     per_query: &'a mut Vec<Q>,
     row: F,
 }
@@ -605,10 +607,10 @@ type NoRow = fn(usize, &[u32], &[DVec3], &mut [f32]);
 
 /// One chunk's rows, made in parallel and copied into place after.
 #[derive(Default)]
-struct Part<Q> {
+struct Part<T, Q> {
     ends: Vec<u32>,
     idx: Vec<u32>,
-    pair: Vec<f32>,
+    pair: Vec<T>,
     query: Vec<Q>,
 }
 

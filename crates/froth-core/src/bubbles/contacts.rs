@@ -3,8 +3,8 @@
 //! The candidate pairs of a step are those whose surfaces are within a skin of each other
 //! (the distance two bubbles can close in one step, or the longest a bond can stretch before
 //! it breaks); the sub-steps of `motion` evaluate forces on these only. Each pair appears in
-//! both bubbles' rows, so forces are gathered per bubble (no scatter, any thread count gives the
-//! same result). Bonds live across steps as a sorted list of id pairs: stable ids, not indices,
+//! both bubbles' rows (`motion` evaluates it once and gives each bubble its share), so nothing
+//! is scattered and any thread count gives the same result. Bonds live across steps as a sorted list of id pairs: stable ids, not indices,
 //! because bubbles are added, merged and removed between steps.
 
 use froth_nsearch::{Candidates, Grid};

@@ -25,8 +25,9 @@
 //!     half-step velocity). Symplectic Euler was tried first: with ten sub-steps per contact
 //!     it gave a restitution of 0.21 for a set 0.25, velocity Verlet 0.233; at 1/25 the error
 //!     is 3 % or less (tests/bubbles.rs).
-//! Forces are gathered per bubble from its rows of `Pairs`, reading only the state at the
-//! start of the sub-step, so the result does not depend on the thread count.
+//! Each pair's force is evaluated once a sub-step from the state at its start and gathered
+//! by both bubbles in their rows' fixed order (the second with the opposite sign), so the
+//! result does not depend on the thread count and a pair's momentum is conserved exactly.
 
 use super::collision::{self, Normal};
 use super::contacts::Pairs;
