@@ -270,6 +270,7 @@ pub struct MotionWork {
 /// dst[k] = src[idx[k]]: a group's members' values, in the group's order.
 fn gather<T: Copy + Send + Sync>(idx: &[u32], src: &[T], dst: &mut Vec<T>) {
     idx.par_iter()
+        .with_min_len(MIN_LEN)
         .map(|&i| src[i as usize])
         .collect_into_vec(dst);
 }
@@ -352,6 +353,10 @@ fn pair_forces(g: &mut Group, strength: f64) {
 
 /// Bubbles (or pairs) a task of `pass` takes.
 const CHUNK: usize = 512;
+
+/// The fewest items a task of a group's set-up takes: a small group's (most groups of a pour
+/// are a few bubbles to a few hundred) runs on one thread, not woken over both.
+const MIN_LEN: usize = 1024;
 
 /// One pass over a group: forces at the current state (`pair_forces`, then the walls), then
 /// the half kick that ends a sub-step (`end`), then the half kick and drift that begin the
@@ -647,6 +652,7 @@ pub fn advance_in(
         gather(idx, &b.v, &mut g.v);
         gather(idx, radius, &mut g.radius);
         idx.par_iter()
+            .with_min_len(MIN_LEN)
             .map(|&i| {
                 let i = i as usize;
                 let mut f = model.buoyancy(b.gas[i], env.immersion[i]);
@@ -657,6 +663,7 @@ pub fn advance_in(
             })
             .collect_into_vec(&mut g.load);
         idx.par_iter()
+            .with_min_len(MIN_LEN)
             .map(|&i| {
                 let i = i as usize;
                 let (s, vf, vi) = (env.immersion[i], env.fluid_velocity[i], b.v[i]);
@@ -679,6 +686,7 @@ pub fn advance_in(
         gather(idx, &b.wall_bond, &mut g.wall_bond);
         // Against a wall the effective mass is the bubble's own.
         idx.par_iter()
+            .with_min_len(MIN_LEN)
             .map(|&i| model.springs(radius[i as usize], mass[i as usize]))
             .collect_into_vec(&mut g.wall_springs);
         g.impulse.clear();
@@ -697,11 +705,13 @@ pub fn advance_in(
         g.entry.clear();
         g.entry.par_extend(
             idx.par_iter()
+                .with_min_len(MIN_LEN)
                 .flat_map_iter(|&i| pairs.range(i as usize).map(|k| k as u32)),
         );
         let local = &w.local;
         g.entry
             .par_iter()
+            .with_min_len(MIN_LEN)
             .map(|&k| local[pairs.j[k as usize] as usize])
             .collect_into_vec(&mut g.j);
         let start = &g.start;
@@ -721,6 +731,7 @@ pub fn advance_in(
         };
         (0..g.j.len())
             .into_par_iter()
+            .with_min_len(MIN_LEN)
             .map(|k| {
                 if row[k] < gj[k] {
                     u32::MAX
@@ -756,10 +767,12 @@ pub fn advance_in(
         let half_of = &w.half_of;
         half_of
             .par_iter()
+            .with_min_len(MIN_LEN)
             .map(|&k| springs[entry[k as usize] as usize])
             .collect_into_vec(&mut g.springs);
         half_of
             .par_iter()
+            .with_min_len(MIN_LEN)
             .map(|&k| pairs.bonded[entry[k as usize] as usize])
             .collect_into_vec(&mut g.bonded);
         w.half_of.clear();
