@@ -755,8 +755,8 @@ pub fn advance_in(
                 g.slot.push(MIRRORED);
             }
         }
-        // A mirrored entry reads its mirror's half pair (the mirror precedes nothing in
-        // particular, so this runs once every half index is known).
+        // A mirrored entry reads its mirror's half pair (the mirror may lie after it in the
+        // rows, so this runs once every half pair has its index).
         for k in 0..g.j.len() {
             let m = w.mirror[k];
             if m != u32::MAX {
@@ -824,6 +824,19 @@ mod tests {
         b
     }
 
+    /// Bubble parameters with no drag (no viscosity, no quadratic drag): only contacts act.
+    fn dragless() -> BubbleParams {
+        BubbleParams {
+            liquid_viscosity: 1e-30,
+            air_viscosity: 1e-30,
+            drag: DragLaw::Cleary2008 {
+                coefficient: 0.0,
+                switch_reynolds: f64::INFINITY,
+            },
+            ..Default::default()
+        }
+    }
+
     /// Rises a bubble in still liquid for `t` with steps of `dt`; returns its speed.
     fn rise(p: &BubbleParams, r: f64, dt: f64, t: f64) -> f64 {
         let model = Model::new(p, DVec3::new(0.0, 0.0, -9.81), 1000.0);
@@ -885,14 +898,8 @@ mod tests {
     #[test]
     fn restitution_of_bubble_bubble_collision_matches_the_coefficient() {
         for e in [0.25, 0.5, 0.9] {
-            let mut p = BubbleParams::default();
+            let mut p = dragless();
             p.restitution = e;
-            p.liquid_viscosity = 1e-30;
-            p.air_viscosity = 1e-30;
-            p.drag = DragLaw::Cleary2008 {
-                coefficient: 0.0,
-                switch_reynolds: f64::INFINITY,
-            };
             let model = Model::new(&p, DVec3::ZERO, 1000.0);
             let r = 1e-3;
             let mut b = BubbleParticles::default();
@@ -955,13 +962,7 @@ mod tests {
     /// contact forces are equal and opposite at every sub-step).
     #[test]
     fn free_bubbles_take_the_step_whole_and_pairs_conserve_momentum() {
-        let mut p = BubbleParams::default();
-        p.liquid_viscosity = 1e-30;
-        p.air_viscosity = 1e-30;
-        p.drag = DragLaw::Cleary2008 {
-            coefficient: 0.0,
-            switch_reynolds: f64::INFINITY,
-        };
+        let p = dragless();
         let model = Model::new(&p, DVec3::new(0.0, 0.0, -9.81), 1000.0);
         let r = 1e-3;
         let bubble = |id: u64, x: f64, v: f64| super::super::Bubble {
@@ -1088,13 +1089,7 @@ mod tests {
     #[test]
     fn each_pair_is_evaluated_once_with_equal_and_opposite_forces() {
         use crate::random::uniform;
-        let mut p = BubbleParams::default();
-        p.liquid_viscosity = 1e-30;
-        p.air_viscosity = 1e-30;
-        p.drag = DragLaw::Cleary2008 {
-            coefficient: 0.0,
-            switch_reynolds: f64::INFINITY,
-        };
+        let p = dragless();
         let model = Model::new(&p, DVec3::ZERO, 1000.0);
         let r = 1e-3;
         // 80 dry bubbles on a jittered 4 x 5 x 4 lattice a hair closer than touching.
@@ -1141,6 +1136,22 @@ mod tests {
             .map(|i| DVec3::Z * if b.x[i].z > 3.0 * r { 2e-4 } else { -2e-4 })
             .collect();
         let env = Surroundings::uniform(n, 0.0);
+        let radii = vec![r; n];
+        let twenty_steps = |b: &mut BubbleParticles, pairs: &mut Pairs| {
+            for _ in 0..20 {
+                advance(
+                    b,
+                    &radii,
+                    pairs,
+                    None,
+                    &env,
+                    &model,
+                    1e-3,
+                    Some(&pull),
+                    10_000,
+                );
+            }
+        };
         let run = |threads: usize| {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -1148,19 +1159,7 @@ mod tests {
                 .unwrap();
             pool.install(|| {
                 let (mut b, mut pairs) = (b.clone(), pairs0.clone());
-                for _ in 0..20 {
-                    advance(
-                        &mut b,
-                        &vec![r; n],
-                        &mut pairs,
-                        None,
-                        &env,
-                        &model,
-                        1e-3,
-                        Some(&pull),
-                        10_000,
-                    );
-                }
+                twenty_steps(&mut b, &mut pairs);
                 (b, pairs)
             })
         };
@@ -1193,19 +1192,7 @@ mod tests {
                 *s -= 1;
             }
             let mut bb = b.clone();
-            for _ in 0..20 {
-                advance(
-                    &mut bb,
-                    &vec![r; n],
-                    &mut pairs,
-                    None,
-                    &env,
-                    &model,
-                    1e-3,
-                    Some(&pull),
-                    10_000,
-                );
-            }
+            twenty_steps(&mut bb, &mut pairs);
             bb
         };
         let scale = m * without_lone
