@@ -21,7 +21,7 @@
 //! p^ = rho0 p / rho^2, so it carries over when dt changes); initial blocks start hydrostatic.
 
 use crate::liquid::pressure::packed::{self, PosScalar, PosVector};
-use crate::liquid::Ctx;
+use crate::liquid::{self, Ctx};
 use crate::reduce;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -177,20 +177,31 @@ pub fn solve(
         // Every compressed particle outside joins (until 2026-12-17 only those compressed by more
         // than the tolerance did: those below it still counted in the error, and a solve whose
         // error they kept above the tolerance spent all its rounds without a CG iteration).
-        let mut clamped = false;
+        work.clamped.clear();
         total = 0.0;
         for i in 0..n {
             let e = b[i] - work.app[i];
             if work.active[i] && p[i] < 0.0 {
+                work.clamped.push((i as u32, -p[i]));
                 p[i] = 0.0;
                 work.active[i] = false;
-                clamped = true;
             } else if !work.active[i] && e > 0.0 {
                 work.active[i] = true;
             }
             total += if work.active[i] { e.abs() } else { e.max(0.0) };
         }
-        if clamped {
+        if !work.clamped.is_empty() {
+            // What the clamp can add to the error, at most (`clamp_bound`): if the error
+            // with it still meets the CG's target (what the round after a fresh application
+            // of A would check), the clamped pressure is accepted without that application
+            // (two passes over the neighbours); the velocities follow it exactly by a sparse
+            // update. Else another round.
+            let bound = clamp_bound(ctx, &work.clamped, dt);
+            if (total + bound) / n as f64 <= CG_TARGET * s.tolerance {
+                unclamp_dv(ctx, &work.clamped, dt, &mut work.dvp);
+                total += bound;
+                break;
+            }
             fresh = false;
         } else if total / n as f64 <= s.tolerance {
             break;
@@ -223,6 +234,57 @@ pub fn solve(
     report
 }
 
+/// An upper bound on sum_i |(A dp)_i| for the clamp dp = the negative pressures `clamped`
+/// (particle, |p|) set to zero: by the triangle inequality over `apply`'s two sums, a unit
+/// pressure at k changes the residuals by at most
+///   c_k = dt^2 (|g_k| (|g_k| + S_k) + sum_{m in N(k)} |V0 grad W_mk| (|g_m| + S_m)),
+/// g the particle's G + grad Psi and S_m = sum_i |V0 grad W_im| <= sqrt(N_m sum_i
+/// |V0 grad W_im|^2) (Cauchy-Schwarz, from the neighbour stage's sums). The error of the
+/// whole problem is 1-Lipschitz in the residuals, so it grows by at most this over n.
+///
+/// Measured on the benchmark's 25k column (its first 0.1 s): the divergence solve clamps a few
+/// hundred pressures every step, with a bound of 2e-6 to 6e-6 (a crude 2 A_kk estimate)
+/// against a tolerance of 1e-3 and an error of 2e-4 to 4e-4; about half of the constant-density
+/// solve's clamps fit too. Each such clamp cost an application of A (two passes over the
+/// neighbours) to check what the tolerance accepts anyway.
+fn clamp_bound(ctx: &Ctx, clamped: &[(u32, f64)], dt: f64) -> f64 {
+    // (|g_m| + S_m) of particle m.
+    let reach = |m: usize| {
+        let g = ctx.grad_all(m).length();
+        let nn = ctx.row(m).0.len() as f64;
+        g + (nn * ctx.sums[m].grad_square).sqrt()
+    };
+    let dt2 = dt * dt;
+    clamped
+        .iter()
+        .map(|&(k, dp)| {
+            let k = k as usize;
+            let g = ctx.grad_all(k).length();
+            let mut c = g * reach(k);
+            for (m, grad) in liquid::pairs(ctx, k) {
+                c += grad.length() * reach(m);
+            }
+            // A margin for rounding (the f32 pair scales, the sums' order).
+            1.01 * dt2 * c * dp
+        })
+        .sum()
+}
+
+/// dv(p) after the clamp: the clamped pressures' own velocity changes taken back,
+///   dv_m += -dt V0 grad W_mk dp_k (m a neighbour of k),  dv_k += -dt g_k dp_k,
+/// with dp_k = |p_k| (the pressure went from -|p_k| to zero). In the clamped particles' order,
+/// so any thread count gives the same.
+fn unclamp_dv(ctx: &Ctx, clamped: &[(u32, f64)], dt: f64, dvp: &mut [DVec3]) {
+    for &(k, dp) in clamped {
+        let k = k as usize;
+        dvp[k] -= ctx.grad_all(k) * (dt * dp);
+        for (m, grad) in liquid::pairs(ctx, k) {
+            // V0 grad W_mk = -V0 grad W_km.
+            dvp[m] += grad * (dt * dp);
+        }
+    }
+}
+
 /// How far below zero a particle's residual at zero pressure may lie, in the constant-density
 /// solve, for its warm-start pressure to be kept in the first active set (a predicted density
 /// deficit of 5 %). Inside a liquid at rest v* compresses nothing (gravity's v* = g dt has no
@@ -249,6 +311,8 @@ const CG_TARGET: f64 = 0.95;
 #[derive(Clone, Debug, Default)]
 pub struct Work {
     active: Vec<bool>,
+    /// The pressures a round set from negative to zero: (particle, |p|).
+    clamped: Vec<(u32, f64)>,
     app: Vec<f64>,
     dvp: Vec<DVec3>,
     r: Vec<f64>,
@@ -361,4 +425,87 @@ fn residuals(ctx: &Ctx, mode: Mode, v: &[DVec3], residual: &mut [f64], dt: f64, 
             }
         };
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+    use crate::liquid::{Liquid, LiquidParticle};
+    use crate::random::uniform;
+    use crate::resolution::Resolution;
+    use crate::solids::Solids;
+    use froth_nsearch::Grid;
+
+    /// A clamp accepted without applying A again: `unclamp_dv` gives the velocity changes a
+    /// fresh application gives (to rounding), and `clamp_bound` bounds how much the residuals
+    /// move (a block of jittered particles, random pressures, the negative ones clamped).
+    #[test]
+    fn an_accepted_clamp_keeps_the_velocities_exact_and_its_error_bounded() {
+        let r = 0.01;
+        let res = Resolution::new(KernelKind::CubicSpline, r, 4.0);
+        let solids = Solids::new(&[], &res, 0.0).unwrap();
+        let grid = Grid::new(DVec3::splat(-0.1), DVec3::splat(0.4), res.support()).unwrap();
+        let mut liquid = Liquid::new(grid);
+        let mut k = 0u64;
+        for i in 0..12 {
+            for j in 0..12 {
+                for l in 0..12 {
+                    let jit = DVec3::new(
+                        uniform(3, 1, k, 0, 0),
+                        uniform(3, 1, k, 1, 0),
+                        uniform(3, 1, k, 2, 0),
+                    ) - 0.5;
+                    let x = (DVec3::new(i as f64, j as f64, l as f64) + 0.3 * jit) * (2.0 * r);
+                    liquid.spawn(LiquidParticle {
+                        x,
+                        ..Default::default()
+                    });
+                    k += 1;
+                }
+            }
+        }
+        liquid.update_neighbours(&res, &solids, true);
+        let n = liquid.particles().len();
+        let ctx = liquid.topology.ctx(&liquid.particles().x, &solids, &res);
+        let dt = 2e-3;
+        // Pressures of either sign; a third negative.
+        let p0: Vec<f64> = (0..n as u64)
+            .map(|i| 500.0 * (uniform(3, 2, i, 0, 0) - 0.33))
+            .collect();
+        let clamped: Vec<(u32, f64)> = p0
+            .iter()
+            .enumerate()
+            .filter(|(_, &p)| p < 0.0)
+            .map(|(i, &p)| (i as u32, -p))
+            .collect();
+        assert!(clamped.len() > n / 5);
+        let p1: Vec<f64> = p0.iter().map(|&p| p.max(0.0)).collect();
+        let mut packed = Packed::default();
+        packed.pack(ctx.x, &vec![DVec3::ZERO; n]);
+        let (mut dv0, mut a0) = (vec![DVec3::ZERO; n], vec![0.0; n]);
+        apply(&ctx, &p0, dt, &mut dv0, &mut a0, &mut packed);
+        let (mut dv1, mut a1) = (vec![DVec3::ZERO; n], vec![0.0; n]);
+        apply(&ctx, &p1, dt, &mut dv1, &mut a1, &mut packed);
+        unclamp_dv(&ctx, &clamped, dt, &mut dv0);
+        let scale = dv1.iter().map(|v| v.length()).fold(0.0, f64::max);
+        assert!(scale > 0.0);
+        for i in 0..n {
+            assert!(
+                (dv0[i] - dv1[i]).length() <= 1e-12 * scale,
+                "particle {i}: {} against {}",
+                dv0[i],
+                dv1[i]
+            );
+        }
+        let moved: f64 = (0..n).map(|i| (a1[i] - a0[i]).abs()).sum();
+        let bound = clamp_bound(&ctx, &clamped, dt);
+        assert!(moved > 0.0);
+        assert!(
+            moved <= bound,
+            "the residuals moved {moved:e}, bound {bound:e}"
+        );
+        // Not so loose that it would never accept (measured: 0.2-0.3 of it in the solves).
+        assert!(moved >= 0.05 * bound, "moved {moved:e}, bound {bound:e}");
+    }
 }
