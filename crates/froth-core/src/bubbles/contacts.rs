@@ -4,8 +4,9 @@
 //! (the distance two bubbles can close in one step, or the longest a bond can stretch before
 //! it breaks); the sub-steps of `motion` evaluate forces on these only. Each pair appears in
 //! both bubbles' rows (`motion` evaluates it once and gives each bubble its share), so nothing
-//! is scattered and any thread count gives the same result. Bonds live across steps as a sorted list of id pairs: stable ids, not indices,
-//! because bubbles are added, merged and removed between steps.
+//! is scattered and any thread count gives the same result. Bonds live across steps as a
+//! sorted list of id pairs: stable ids, not indices, because bubbles are added, merged and
+//! removed between steps.
 
 use froth_nsearch::{Candidates, Grid};
 use glam::DVec3;
@@ -276,16 +277,12 @@ pub fn surviving_bonds(p: &Pairs, id: &[u64], dry: &[bool]) -> Vec<(u64, u64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[inline]
-    fn key(a: u64, b: u64) -> (u64, u64) {
-        if a < b {
-            (a, b)
-        } else {
-            (b, a)
-        }
-    }
     use crate::random::uniform;
+
+    /// A pair's ids in the bond list's order.
+    fn key(a: u64, b: u64) -> (u64, u64) {
+        (a.min(b), a.max(b))
+    }
 
     /// `n` bubbles at random in a cube of `side` (stream `seed`): 3 % large, of radius
     /// `large(u)` for a uniform u, the rest 0.4-1 mm.

@@ -97,20 +97,14 @@ pub fn events(
                 } else {
                     (j, i)
                 };
-                if c_merge > 0.0 && random::uniform(seed, stream::COALESCENCE, a, c, step) < c_merge
+                let event = if c_merge > 0.0
+                    && random::uniform(seed, stream::COALESCENCE, a, c, step) < c_merge
                 {
-                    return Some((
-                        a,
-                        c,
-                        i,
-                        j,
-                        Event::Merge {
-                            keep: big,
-                            gone: small,
-                        },
-                    ));
-                }
-                if c_split > 0.0
+                    Event::Merge {
+                        keep: big,
+                        gone: small,
+                    }
+                } else if c_split > 0.0
                     && radius_of(0.5 * b.gas[big]) >= p.min_split_radius
                     && random::uniform(seed, stream::SPLITTING, a, c, step) < c_split
                 {
@@ -120,18 +114,14 @@ pub fn events(
                     let z = 2.0 * u - 1.0;
                     let phi = 2.0 * std::f64::consts::PI * w;
                     let s = (1.0 - z * z).max(0.0).sqrt();
-                    return Some((
-                        a,
-                        c,
-                        i,
-                        j,
-                        Event::Split {
-                            i: big,
-                            direction: DVec3::new(s * phi.cos(), s * phi.sin(), z),
-                        },
-                    ));
-                }
-                None
+                    Event::Split {
+                        i: big,
+                        direction: DVec3::new(s * phi.cos(), s * phi.sin(), z),
+                    }
+                } else {
+                    return None;
+                };
+                Some((a, c, i, j, event))
             })
             .collect();
         drawn.sort_unstable_by_key(|e| (e.0, e.1));

@@ -394,7 +394,7 @@ fn pass(g: &mut Group, ctx: &Ctx, h: f64, end: bool, begin: bool) {
             // and branch-free: half of the entries are mirrored, in no order a branch
             // predictor can learn).
             let fu = force[(s & !MIRRORED) as usize];
-            let flip = u64::from(s >> 31) << 63;
+            let flip = u64::from(s & MIRRORED) << 32;
             let neg = |c: f64| f64::from_bits(c.to_bits() ^ flip);
             f += DVec3::new(neg(fu.x), neg(fu.y), neg(fu.z));
         }

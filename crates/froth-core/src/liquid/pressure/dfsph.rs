@@ -242,11 +242,11 @@ pub fn solve(
 /// |V0 grad W_im|^2) (Cauchy-Schwarz, from the neighbour stage's sums). The error of the
 /// whole problem is 1-Lipschitz in the residuals, so it grows by at most this over n.
 ///
-/// Measured on the benchmark's 25k column (its first 0.1 s): the divergence solve clamps a few
-/// hundred pressures every step, with a bound of 2e-6 to 6e-6 (a crude 2 A_kk estimate)
-/// against a tolerance of 1e-3 and an error of 2e-4 to 4e-4; about half of the constant-density
-/// solve's clamps fit too. Each such clamp cost an application of A (two passes over the
-/// neighbours) to check what the tolerance accepts anyway.
+/// Measured on the benchmark's 25k dam break (the column's first 0.1 s and 30 steps of its flow
+/// from 0.25 s): the divergence solve clamped 216-933 pressures in 48 rounds, every one
+/// accepted (bounds 1.8e-5 to 2.2e-4 over n, against a target of 9.5e-4); the constant-density
+/// solve 24 of its 80 clamped rounds. Each of these had cost an application of A (two passes
+/// over the neighbours) to check what the tolerance accepts anyway.
 fn clamp_bound(ctx: &Ctx, clamped: &[(u32, f64)], dt: f64) -> f64 {
     // (|g_m| + S_m) of particle m.
     let reach = |m: usize| {

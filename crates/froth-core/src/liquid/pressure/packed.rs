@@ -188,6 +188,9 @@ mod sse2 {
     }
 }
 
+/// The same lanes four wide: a whole record half in one register. AVX2 without FMA, so each
+/// lane does the SSE2 version's operations in its order and the bits are the same on any
+/// x86_64 (a test checks it).
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
     use super::{even_odd, PosScalar, PosVector};
@@ -208,6 +211,30 @@ mod avx2 {
         [out[0], out[1], out[2]]
     }
 
+    /// One row's sum of `term(x_i - x_j, first half of record_j, &record_j, s)` (lanes x, y,
+    /// z, -), records of `stride` f64 starting with the position.
+    #[inline(always)]
+    unsafe fn row_sum<R>(
+        rec: &[R],
+        stride: usize,
+        i: usize,
+        idx: &[u32],
+        scale: &[f32],
+        term: impl Fn(__m256d, __m256d, *const f64, f32) -> __m256d,
+    ) -> [f64; 3] {
+        let base = rec.as_ptr() as *const f64;
+        let xi = base.add(stride * i);
+        let xi4 = _mm256_set_pd(0.0, *xi.add(2), *xi.add(1), *xi);
+        let add = |a, b| _mm256_add_pd(a, b);
+        let (e, o) = even_odd(idx, scale, _mm256_setzero_pd(), add, |j, s| {
+            assert!((j as usize) < rec.len(), "neighbour index out of the store");
+            let pj = base.add(stride * j as usize);
+            let xj = _mm256_load_pd(pj);
+            term(_mm256_sub_pd(xi4, xj), xj, pj, s)
+        });
+        total(e, o)
+    }
+
     #[target_feature(enable = "avx2")]
     pub unsafe fn weighted_offsets(
         rec: &[PosScalar],
@@ -215,18 +242,12 @@ mod avx2 {
         idx: &[u32],
         scale: &[f32],
     ) -> DVec3 {
-        let base = rec.as_ptr() as *const f64;
-        let xi = rec[i].0;
-        let xi4 = _mm256_set_pd(0.0, xi[2], xi[1], xi[0]);
-        let add = |a, b| _mm256_add_pd(a, b);
-        let (e, o) = even_odd(idx, scale, _mm256_setzero_pd(), add, |j, s| {
-            assert!((j as usize) < rec.len(), "neighbour index out of the store");
-            let xj = _mm256_load_pd(base.add(4 * j as usize));
+        let a = row_sum(rec, 4, i, idx, scale, |d, xj, _, s| {
             // s p_j in every lane
             let sp = _mm256_mul_pd(_mm256_set1_pd(s as f64), _mm256_permute4x64_pd(xj, 0xff));
-            _mm256_mul_pd(_mm256_sub_pd(xi4, xj), sp)
+            _mm256_mul_pd(d, sp)
         });
-        DVec3::from_array(total(e, o))
+        DVec3::from_array(a)
     }
 
     #[target_feature(enable = "avx2")]
@@ -236,18 +257,10 @@ mod avx2 {
         idx: &[u32],
         scale: &[f32],
     ) -> f64 {
-        let base = rec.as_ptr() as *const f64;
-        let xi = rec[i].0;
-        let xi4 = _mm256_set_pd(0.0, xi[2], xi[1], xi[0]);
-        let add = |a, b| _mm256_add_pd(a, b);
-        let (e, o) = even_odd(idx, scale, _mm256_setzero_pd(), add, |j, s| {
-            assert!((j as usize) < rec.len(), "neighbour index out of the store");
-            let pj = base.add(8 * j as usize);
-            let d = _mm256_sub_pd(xi4, _mm256_load_pd(pj));
+        let a = row_sum(rec, 8, i, idx, scale, |d, _, pj, s| {
             let v = _mm256_mul_pd(_mm256_load_pd(pj.add(4)), _mm256_set1_pd(s as f64));
             _mm256_mul_pd(d, v)
         });
-        let a = total(e, o);
         (a[0] + a[1]) + a[2]
     }
 }
