@@ -18,6 +18,10 @@ pub enum PressureSolver {
         max_iterations: usize,
         divergence_solve: bool,
         warm_start: bool,
+        /// Jacobi-preconditioned CG iterations of the constant-density solve before the
+        /// coarse-grid correction joins the preconditioner (`liquid/pressure/coarse.rs`): 0
+        /// from the start, `max_iterations` or more never.
+        coarse_after: usize,
     },
     /// Weakly compressible SPH with the Tait equation of state (Monaghan 1994; Becker & Teschner
     /// 2007): p = B ((rho/rho0)^gamma - 1), B = rho0 c^2 / gamma, clamped at 0.
@@ -42,6 +46,7 @@ impl Default for PressureSolver {
             max_iterations: 200,
             divergence_solve: true,
             warm_start: true,
+            coarse_after: 2,
         }
     }
 }

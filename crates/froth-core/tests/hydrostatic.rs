@@ -154,3 +154,53 @@ fn frames_do_not_shorten_the_step() {
         "a step of {shortest} s (cap {max_dt} s)"
     );
 }
+
+/// The coarse-grid correction (`liquid/pressure/coarse.rs`) takes out the smooth mode of the
+/// constant-density solve's error, which the Jacobi preconditioner reduces by about one layer
+/// an iteration. In a column 60 layers deep, over its first 30 steps (measured 2026-12-17):
+/// from the start, 7.03 iterations a step fall to 2.40 and the mean speed from 2.2 to 1.4 cm/s;
+/// built after two Jacobi iterations (the default), to 4.43. Any thread count gives the same
+/// bits.
+#[test]
+fn the_coarse_correction_cuts_a_deep_columns_iterations() {
+    let run = |after: usize, threads: usize, steps: usize| {
+        let mut solver = common::dfsph();
+        if let froth_core::params::PressureSolver::Dfsph { coarse_after, .. } = &mut solver {
+            *coarse_after = after;
+        }
+        let mut p = common::column(0.0025, DVec3::new(0.1, 0.1, 0.3), solver, threads);
+        p.liquid.viscosity = froth_core::params::Viscosity::Laminar { kinematic: 1e-3 };
+        let mut w = World::new(p).unwrap();
+        let mut its = 0;
+        for _ in 0..steps {
+            w.step(f64::INFINITY).unwrap();
+            its += w.counters().density_iterations;
+        }
+        let vm = w.liquid().v.iter().map(|v| v.length()).sum::<f64>() / w.n_liquid() as f64;
+        (w, its as f64 / steps as f64, vm)
+    };
+    let (_, its_start, v_start) = run(0, 2, 30);
+    let (_, its_default, _) = run(2, 2, 30);
+    let (w_off, its_off, v_off) = run(usize::MAX, 2, 30);
+    println!(
+        "iterations a step: from the start {its_start:.2}, after two {its_default:.2}, \
+         never {its_off:.2}; mean speed {v_start:.4} against {v_off:.4} m/s ({} particles)",
+        w_off.n_liquid()
+    );
+    assert!(
+        its_off > 5.0,
+        "the column is not deep enough to tell: {its_off}"
+    );
+    assert!(its_start < 0.5 * its_off, "{its_start} against {its_off}");
+    assert!(
+        its_default < 0.8 * its_off,
+        "{its_default} against {its_off}"
+    );
+    assert!(v_start < 0.75 * v_off, "{v_start} against {v_off}");
+    let (a, _, _) = run(0, 1, 5);
+    let (b, _, _) = run(0, 3, 5);
+    assert!(
+        a.liquid().x == b.liquid().x && a.liquid().v == b.liquid().v,
+        "1 and 3 threads differ"
+    );
+}

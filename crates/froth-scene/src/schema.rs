@@ -199,6 +199,8 @@ section! {
         divergence_solve: bool = (core_field!(c.clone(), PressureSolver::Dfsph, divergence_solve)), ANY => divergence_solve,
         /// Whether to warm-start the solves.
         warm_start: bool = (core_field!(c.clone(), PressureSolver::Dfsph, warm_start)), ANY => warm_start,
+        /// Iterations of the constant-density solve before its coarse-grid correction is built (0: from the start; `max_iterations` or more: never).
+        coarse_after: usize = (core_field!(c.clone(), PressureSolver::Dfsph, coarse_after)), ints(0, 100_000) => coarse_after,
     }
 }
 

@@ -48,6 +48,9 @@ pub struct SolveSettings {
     pub tolerance: f64,
     pub min_iterations: usize,
     pub max_iterations: usize,
+    /// Iterations with the Jacobi preconditioner alone before the coarse-grid correction
+    /// (`coarse`) joins it: 0 from the start, `usize::MAX` never.
+    pub coarse_after: usize,
 }
 
 /// Runs one solve. `v_star` is the velocity before pressure; on return `v` holds v* + dv(p)
@@ -103,6 +106,9 @@ pub fn solve(
         work.app.par_iter_mut().for_each(|a| *a = 0.0);
         fresh = true;
     }
+    let may_coarsen = s.coarse_after < s.max_iterations && n >= COARSE_MIN_PARTICLES;
+    let mut coarse = false;
+    let jacobi = |i: usize| alpha[i] / dt2;
     let mut total = 0.0;
     for _round in 0..8 {
         if !fresh {
@@ -117,8 +123,12 @@ pub fn solve(
                 .enumerate()
                 .for_each(|(i, (r, z))| {
                     *r = if active[i] { b[i] - app[i] } else { 0.0 };
-                    *z = *r * alpha[i] / dt2;
+                    *z = *r * jacobi(i);
                 });
+        }
+        if coarse {
+            work.coarse
+                .precondition(&work.r, &work.active, jacobi, &mut work.z);
         }
         work.d.copy_from_slice(&work.z);
         let mut rz = dot(&work.r, &work.z);
@@ -130,6 +140,20 @@ pub fn solve(
                 || report.iterations >= s.max_iterations
             {
                 break;
+            }
+            // A solve that has not converged after `coarse_after` iterations has an error that
+            // Jacobi reduces slowly, the smooth kind: from here on the coarse-grid correction
+            // preconditions it too, and the conjugate gradient restarts from the current
+            // residual. (Building it costs about four passes over the neighbours, more than
+            // it saves in a flow, whose solves converge in one to three iterations.)
+            if may_coarsen && !coarse && report.iterations >= s.coarse_after {
+                work.coarse
+                    .build(ctx, &mut work.packed.scalar, &work.active, dt);
+                coarse = true;
+                work.coarse
+                    .precondition(&work.r, &work.active, jacobi, &mut work.z);
+                work.d.copy_from_slice(&work.z);
+                rz = dot(&work.r, &work.z);
             }
             report.iterations += 1;
             // v is scratch here: it receives dv(d).
@@ -155,12 +179,26 @@ pub fn solve(
                         if active[i] {
                             *r -= step * ap[i];
                         }
-                        *z = *r * alpha[i] / dt2;
+                        *z = *r * jacobi(i);
                     });
             }
-            let rz_new = dot(&work.r, &work.z);
-            let beta = rz_new / rz;
-            rz = rz_new;
+            let beta = if coarse {
+                // The flexible (Polak-Ribiere) beta, z' . (r' - r) / (z . r): the coarse
+                // solve is inexact, so the preconditioner is not quite the same linear map
+                // from one iteration to the next. r' - r = -step A d on the active set, where
+                // z' lives.
+                work.coarse
+                    .precondition(&work.r, &work.active, jacobi, &mut work.z);
+                let rz_new = dot(&work.r, &work.z);
+                let beta = -step * dot(&work.z, &work.ap) / rz;
+                rz = rz_new;
+                beta
+            } else {
+                let rz_new = dot(&work.r, &work.z);
+                let beta = rz_new / rz;
+                rz = rz_new;
+                beta
+            };
             {
                 let z = &work.z;
                 work.d
@@ -307,9 +345,14 @@ const WARM_BAND: f64 = 0.05;
 /// counts particles that changed sides, still meets it.
 const CG_TARGET: f64 = 0.95;
 
+/// Below this many particles the coarse-grid correction is not made (a handful of
+/// aggregates; the Jacobi preconditioner alone is as good there).
+const COARSE_MIN_PARTICLES: usize = 2048;
+
 /// Scratch vectors of the conjugate-gradient solve.
 #[derive(Clone, Debug, Default)]
 pub struct Work {
+    coarse: super::coarse::Coarse,
     active: Vec<bool>,
     /// The pressures a round set from negative to zero: (particle, |p|).
     clamped: Vec<(u32, f64)>,
@@ -437,20 +480,17 @@ mod tests {
     use crate::solids::Solids;
     use froth_nsearch::Grid;
 
-    /// A clamp accepted without applying A again: `unclamp_dv` gives the velocity changes a
-    /// fresh application gives (to rounding), and `clamp_bound` bounds how much the residuals
-    /// move (a block of jittered particles, random pressures, the negative ones clamped).
-    #[test]
-    fn an_accepted_clamp_keeps_the_velocities_exact_and_its_error_bounded() {
+    /// A block of side^3 particles at a spacing 2r (r = 1 cm), each jittered by up to 15 %.
+    fn jittered_block(side: usize) -> (Liquid, Solids, Resolution) {
         let r = 0.01;
         let res = Resolution::new(KernelKind::CubicSpline, r, 4.0);
         let solids = Solids::new(&[], &res, 0.0).unwrap();
         let grid = Grid::new(DVec3::splat(-0.1), DVec3::splat(0.4), res.support()).unwrap();
         let mut liquid = Liquid::new(grid);
         let mut k = 0u64;
-        for i in 0..12 {
-            for j in 0..12 {
-                for l in 0..12 {
+        for i in 0..side {
+            for j in 0..side {
+                for l in 0..side {
                     let jit = DVec3::new(
                         uniform(3, 1, k, 0, 0),
                         uniform(3, 1, k, 1, 0),
@@ -466,6 +506,59 @@ mod tests {
             }
         }
         liquid.update_neighbours(&res, &solids, true);
+        (liquid, solids, res)
+    }
+
+    /// The coarse matrix is Galerkin's P^T A P: entry (I, J) is the sum over the active members
+    /// of I of A applied to the indicator of J's active members (a block of jittered
+    /// particles, a fifth of them inactive).
+    #[test]
+    fn the_coarse_matrix_is_p_transposed_a_p() {
+        let (liquid, solids, res) = jittered_block(18);
+        let n = liquid.particles().len();
+        let ctx = liquid.topology.ctx(&liquid.particles().x, &solids, &res);
+        let dt = 2e-3;
+        let active: Vec<bool> = (0..n as u64)
+            .map(|i| uniform(5, 1, i, 0, 0) > 0.2)
+            .collect();
+        let mut coarse = super::super::coarse::Coarse::default();
+        let mut packed = Packed::default();
+        packed.pack(ctx.x, &vec![DVec3::ZERO; n]);
+        coarse.build(&ctx, &mut packed.scalar, &active, dt);
+        let m = coarse.len();
+        assert!(m >= 27, "{m} aggregates");
+        let (mut dv, mut out) = (vec![DVec3::ZERO; n], vec![0.0; n]);
+        let mut worst: f64 = 0.0;
+        let mut scale: f64 = 0.0;
+        let mut nonzero = 0;
+        for j in 0..m {
+            let p: Vec<f64> = (0..n)
+                .map(|k| (active[k] && coarse.aggregate(k) == j) as u8 as f64)
+                .collect();
+            apply(&ctx, &p, dt, &mut dv, &mut out, &mut packed);
+            let mut expect = vec![0.0; m];
+            for k in 0..n {
+                if active[k] {
+                    expect[coarse.aggregate(k)] += out[k];
+                }
+            }
+            for (i, &e) in expect.iter().enumerate() {
+                let got = coarse.entry(i, j);
+                scale = scale.max(e.abs());
+                worst = worst.max((got - e).abs());
+                nonzero += (e != 0.0) as usize;
+            }
+        }
+        assert!(nonzero > 5 * m, "{nonzero} nonzero entries");
+        assert!(worst <= 1e-10 * scale, "worst {worst:e} of {scale:e}");
+    }
+
+    /// A clamp accepted without applying A again: `unclamp_dv` gives the velocity changes a
+    /// fresh application gives (to rounding), and `clamp_bound` bounds how much the residuals
+    /// move (a block of jittered particles, random pressures, the negative ones clamped).
+    #[test]
+    fn an_accepted_clamp_keeps_the_velocities_exact_and_its_error_bounded() {
+        let (liquid, solids, res) = jittered_block(12);
         let n = liquid.particles().len();
         let ctx = liquid.topology.ctx(&liquid.particles().x, &solids, &res);
         let dt = 2e-3;

@@ -7,6 +7,7 @@
 //!
 //! `solve` is the one place that dispatches on the solver.
 
+pub mod coarse;
 pub mod dfsph;
 pub mod packed;
 pub mod wcsph;
@@ -70,6 +71,7 @@ pub fn solve(
                 min_iterations,
                 max_iterations,
                 warm_start,
+                coarse_after,
             },
             phase,
         ) => {
@@ -98,6 +100,11 @@ pub fn solve(
                 tolerance,
                 min_iterations: *min_iterations,
                 max_iterations: *max_iterations,
+                // The divergence solve meets its tolerance in one iteration or two.
+                coarse_after: match phase {
+                    Phase::Density => *coarse_after,
+                    Phase::Divergence => usize::MAX,
+                },
             };
             let rep = dfsph::solve(
                 ctx,
