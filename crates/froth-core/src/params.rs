@@ -18,10 +18,11 @@ pub enum PressureSolver {
         max_iterations: usize,
         divergence_solve: bool,
         warm_start: bool,
-        /// Jacobi-preconditioned CG iterations of the constant-density solve before the
-        /// coarse-grid correction joins the preconditioner (`liquid/pressure/coarse.rs`): 0
-        /// from the start, `max_iterations` or more never.
-        coarse_after: usize,
+        /// The step's Courant number v_max dt / h (v_max the fastest predicted velocity, h
+        /// the kernel support) up to which the constant-density solve is preconditioned
+        /// with a coarse-grid correction besides Jacobi (`liquid/pressure/coarse.rs`); 0:
+        /// never.
+        coarse_courant: f64,
     },
     /// Weakly compressible SPH with the Tait equation of state (Monaghan 1994; Becker & Teschner
     /// 2007): p = B ((rho/rho0)^gamma - 1), B = rho0 c^2 / gamma, clamped at 0.
@@ -46,7 +47,7 @@ impl Default for PressureSolver {
             max_iterations: 200,
             divergence_solve: true,
             warm_start: true,
-            coarse_after: 2,
+            coarse_courant: 0.05,
         }
     }
 }

@@ -157,16 +157,17 @@ fn frames_do_not_shorten_the_step() {
 
 /// The coarse-grid correction (`liquid/pressure/coarse.rs`) takes out the smooth mode of the
 /// constant-density solve's error, which the Jacobi preconditioner reduces by about one layer
-/// an iteration. In a column 60 layers deep, over its first 30 steps (measured 2026-12-17):
-/// from the start, 7.03 iterations a step fall to 2.40 and the mean speed from 2.2 to 1.4 cm/s;
-/// built after two Jacobi iterations (the default), to 4.43. Any thread count gives the same
-/// bits.
+/// an iteration. In a column 60 layers deep, over its first 30 steps (measured 2026-12-17),
+/// 7.03 iterations a step fall to 2.40 and the mean speed from 2.2 to 1.4 cm/s. It is made
+/// only while the liquid is slow (`coarse_courant`): a column released from rest, whose
+/// Courant number grows past it, runs like one without it after that. Any thread count gives
+/// the same bits.
 #[test]
 fn the_coarse_correction_cuts_a_deep_columns_iterations() {
-    let run = |after: usize, threads: usize, steps: usize| {
+    let run = |courant: f64, threads: usize, steps: usize| {
         let mut solver = common::dfsph();
-        if let froth_core::params::PressureSolver::Dfsph { coarse_after, .. } = &mut solver {
-            *coarse_after = after;
+        if let froth_core::params::PressureSolver::Dfsph { coarse_courant, .. } = &mut solver {
+            *coarse_courant = courant;
         }
         let mut p = common::column(0.0025, DVec3::new(0.1, 0.1, 0.3), solver, threads);
         p.liquid.viscosity = froth_core::params::Viscosity::Laminar { kinematic: 1e-3 };
@@ -179,26 +180,32 @@ fn the_coarse_correction_cuts_a_deep_columns_iterations() {
         let vm = w.liquid().v.iter().map(|v| v.length()).sum::<f64>() / w.n_liquid() as f64;
         (w, its as f64 / steps as f64, vm)
     };
-    let (_, its_start, v_start) = run(0, 2, 30);
-    let (_, its_default, _) = run(2, 2, 30);
-    let (w_off, its_off, v_off) = run(usize::MAX, 2, 30);
+    let default = match common::dfsph() {
+        froth_core::params::PressureSolver::Dfsph { coarse_courant, .. } => coarse_courant,
+        _ => unreachable!(),
+    };
+    let (_, its_on, v_on) = run(default, 2, 30);
+    let (w_off, its_off, v_off) = run(0.0, 2, 30);
     println!(
-        "iterations a step: from the start {its_start:.2}, after two {its_default:.2}, \
-         never {its_off:.2}; mean speed {v_start:.4} against {v_off:.4} m/s ({} particles)",
+        "iterations a step {its_on:.2} (without {its_off:.2}), mean speed {v_on:.4} ({v_off:.4}) \
+         m/s over {} particles",
         w_off.n_liquid()
     );
     assert!(
         its_off > 5.0,
         "the column is not deep enough to tell: {its_off}"
     );
-    assert!(its_start < 0.5 * its_off, "{its_start} against {its_off}");
+    assert!(its_on < 0.5 * its_off, "{its_on} against {its_off}");
+    assert!(v_on < 0.75 * v_off, "{v_on} against {v_off}");
+    // Above its Courant number the correction is not made: the same bits as without.
+    let (fast, _, _) = run(1e-6, 2, 5);
+    let (none, _, _) = run(0.0, 2, 5);
     assert!(
-        its_default < 0.8 * its_off,
-        "{its_default} against {its_off}"
+        fast.liquid().v == none.liquid().v,
+        "made above its Courant number"
     );
-    assert!(v_start < 0.75 * v_off, "{v_start} against {v_off}");
-    let (a, _, _) = run(0, 1, 5);
-    let (b, _, _) = run(0, 3, 5);
+    let (a, _, _) = run(default, 1, 5);
+    let (b, _, _) = run(default, 3, 5);
     assert!(
         a.liquid().x == b.liquid().x && a.liquid().v == b.liquid().v,
         "1 and 3 threads differ"

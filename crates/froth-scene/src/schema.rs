@@ -199,8 +199,8 @@ section! {
         divergence_solve: bool = (core_field!(c.clone(), PressureSolver::Dfsph, divergence_solve)), ANY => divergence_solve,
         /// Whether to warm-start the solves.
         warm_start: bool = (core_field!(c.clone(), PressureSolver::Dfsph, warm_start)), ANY => warm_start,
-        /// Iterations of the constant-density solve before its coarse-grid correction is built (0: from the start; `max_iterations` or more: never).
-        coarse_after: usize = (core_field!(c.clone(), PressureSolver::Dfsph, coarse_after)), ints(0, 100_000) => coarse_after,
+        /// The step's Courant number v_max dt / h up to which the constant-density solve adds a coarse-grid correction to its preconditioner (0: never).
+        coarse_courant: f64 = (core_field!(c.clone(), PressureSolver::Dfsph, coarse_courant)), within(0.0, 1e3) => coarse_courant,
     }
 }
 

@@ -66,7 +66,7 @@ fn pressure_fields_of_the_other_solver_are_named_as_its() {
     );
     assert_eq!(
         p.message,
-        "`speed_of_sound` belongs to solver = \"wcsph\"; this table has solver = \"dfsph\", whose fields are max_density_error, max_divergence_error, min_iterations, max_iterations, divergence_solve, warm_start, coarse_after"
+        "`speed_of_sound` belongs to solver = \"wcsph\"; this table has solver = \"dfsph\", whose fields are max_density_error, max_divergence_error, min_iterations, max_iterations, divergence_solve, warm_start, coarse_courant"
     );
     assert_eq!(p.line, Some(16));
     let text = with(

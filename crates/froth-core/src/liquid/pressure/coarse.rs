@@ -13,11 +13,11 @@
 //! so they fall in at most two aggregates an axis: A_c is a 27-point stencil. Two supports wide
 //! (64 particles) gave as few iterations in a column at rest but three times the coarse solve's cost.
 //!
-//! `dfsph::solve` builds it once a solve, and only once the Jacobi-preconditioned CG has
-//! taken `coarse_after` iterations without converging (default 2): in a column at rest the
-//! error is smooth and Jacobi takes one particle layer an iteration, in a flow the solves
-//! converge in one to three iterations and the build (about four passes over the neighbours,
-//! its eight sums by cell per particle) would cost more than it saves.
+//! `dfsph::solve` builds it at the start of a constant-density solve in a liquid that moves
+//! slowly (`pressure::slow`, the scene's `coarse_courant`): in a column at rest the error is
+//! smooth and Jacobi takes one particle layer an iteration; in a flow the solves converge in
+//! one to three iterations, and the build (about four passes over the neighbours, its eight
+//! sums by cell for every particle) would cost more than it saves.
 //!
 //! The preconditioner is the additive two-level one, z = D^-1 r + P A_c^-1 P^T r (D the
 //! Jacobi diagonal), with the coarse system solved by its own Jacobi-preconditioned conjugate
@@ -407,12 +407,12 @@ impl Coarse {
     }
 
     /// z = D^-1 r + P A_c^-1 P^T r on the active particles, zero elsewhere (`r` is zero there
-    /// too); `jacobi(i)` is the fine diagonal's inverse, 1 / A_ii.
+    /// too); `jacobi(i, r_i)` is the fine Jacobi preconditioner's (D^-1 r)_i.
     pub fn precondition(
         &mut self,
         r: &[f64],
         active: &[bool],
-        jacobi: impl Fn(usize) -> f64 + Sync,
+        jacobi: impl Fn(usize, f64) -> f64 + Sync,
         z: &mut [f64],
     ) {
         let m = self.len();
@@ -430,7 +430,7 @@ impl Coarse {
         let (agg, y) = (&self.agg, &self.y);
         z.par_iter_mut().enumerate().for_each(|(i, zi)| {
             *zi = if active[i] {
-                r[i] * jacobi(i) + y[agg[i] as usize]
+                jacobi(i, r[i]) + y[agg[i] as usize]
             } else {
                 0.0
             };

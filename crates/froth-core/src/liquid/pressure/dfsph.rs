@@ -48,9 +48,8 @@ pub struct SolveSettings {
     pub tolerance: f64,
     pub min_iterations: usize,
     pub max_iterations: usize,
-    /// Iterations with the Jacobi preconditioner alone before the coarse-grid correction
-    /// (`coarse`) joins it: 0 from the start, `usize::MAX` never.
-    pub coarse_after: usize,
+    /// Precondition with the coarse-grid correction (`coarse`) besides Jacobi.
+    pub coarse: bool,
 }
 
 /// Runs one solve. `v_star` is the velocity before pressure; on return `v` holds v* + dv(p)
@@ -106,9 +105,13 @@ pub fn solve(
         work.app.par_iter_mut().for_each(|a| *a = 0.0);
         fresh = true;
     }
-    let may_coarsen = s.coarse_after < s.max_iterations && n >= COARSE_MIN_PARTICLES;
-    let mut coarse = false;
-    let jacobi = |i: usize| alpha[i] / dt2;
+    let coarse = s.coarse && n >= COARSE_MIN_PARTICLES;
+    if coarse {
+        work.coarse
+            .build(ctx, &mut work.packed.scalar, &work.active, dt);
+    }
+    // Jacobi: z_i = r_i alpha_i / dt^2 (the inverse diagonal of A).
+    let jacobi = |i: usize, r: f64| r * alpha[i] / dt2;
     let mut total = 0.0;
     for _round in 0..8 {
         if !fresh {
@@ -123,7 +126,7 @@ pub fn solve(
                 .enumerate()
                 .for_each(|(i, (r, z))| {
                     *r = if active[i] { b[i] - app[i] } else { 0.0 };
-                    *z = *r * jacobi(i);
+                    *z = jacobi(i, *r);
                 });
         }
         if coarse {
@@ -140,20 +143,6 @@ pub fn solve(
                 || report.iterations >= s.max_iterations
             {
                 break;
-            }
-            // A solve that has not converged after `coarse_after` iterations has an error that
-            // Jacobi reduces slowly, the smooth kind: from here on the coarse-grid correction
-            // preconditions it too, and the conjugate gradient restarts from the current
-            // residual. (Building it costs about four passes over the neighbours, more than
-            // it saves in a flow, whose solves converge in one to three iterations.)
-            if may_coarsen && !coarse && report.iterations >= s.coarse_after {
-                work.coarse
-                    .build(ctx, &mut work.packed.scalar, &work.active, dt);
-                coarse = true;
-                work.coarse
-                    .precondition(&work.r, &work.active, jacobi, &mut work.z);
-                work.d.copy_from_slice(&work.z);
-                rz = dot(&work.r, &work.z);
             }
             report.iterations += 1;
             // v is scratch here: it receives dv(d).
@@ -179,7 +168,7 @@ pub fn solve(
                         if active[i] {
                             *r -= step * ap[i];
                         }
-                        *z = *r * jacobi(i);
+                        *z = jacobi(i, *r);
                     });
             }
             let beta = if coarse {

@@ -22,6 +22,24 @@ use rayon::prelude::*;
 /// Minimum neighbour count for the divergence solve to act on a particle (Bender & Koschier).
 const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
 
+/// Whether the liquid moves by at most `courant` kernel supports in the step `dt`: then the
+/// constant-density solve's error is the smooth kind that the coarse-grid correction takes out.
+/// A liquid nearly at rest carries its weight from step to step, the pressure changes little
+/// and smoothly, and Jacobi takes it one particle layer an iteration (13 iterations a step in
+/// the benchmark's 100k column at rest, 6 with the correction). In a flow the step is the
+/// CFL's, a Courant number of 0.2 in supports, and its solves converge in one to three
+/// iterations whatever the preconditioner, so the correction's making (about four passes
+/// over the neighbours) would be a loss: from the benchmark's 100k dam break at 0.25 s, built
+/// whenever two Jacobi iterations had not converged, 41 times in 60 steps for 3.85 iterations
+/// a step against 3.93 without.
+fn slow(v: &[DVec3], dt: f64, support: f64, courant: f64) -> bool {
+    if courant <= 0.0 {
+        return false;
+    }
+    let vmax = reduce::max(v.len(), 0.0, |i| v[i].length());
+    vmax * dt <= courant * support
+}
+
 /// Which of a step's two pressure solves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
@@ -71,7 +89,7 @@ pub fn solve(
                 min_iterations,
                 max_iterations,
                 warm_start,
-                coarse_after,
+                coarse_courant,
             },
             phase,
         ) => {
@@ -101,10 +119,8 @@ pub fn solve(
                 min_iterations: *min_iterations,
                 max_iterations: *max_iterations,
                 // The divergence solve meets its tolerance in one iteration or two.
-                coarse_after: match phase {
-                    Phase::Density => *coarse_after,
-                    Phase::Divergence => usize::MAX,
-                },
+                coarse: phase == Phase::Density
+                    && slow(&scratch.v_star, dt, ctx.kernel.support(), *coarse_courant),
             };
             let rep = dfsph::solve(
                 ctx,
