@@ -13,8 +13,9 @@
 //! so they fall in at most two aggregates an axis: A_c is a 27-point stencil. Two supports wide
 //! (64 particles) gave as few iterations in a column at rest but three times the coarse solve's cost.
 //!
-//! `dfsph::solve` builds it at the start of a constant-density solve in a liquid that moves
-//! slowly (`pressure::slow`, the scene's `coarse_courant`): in a column at rest the error is
+//! `dfsph::solve` builds it at the start of a constant-density solve of at least 2,048
+//! particles in a liquid that moves slowly (`pressure::slow`, the scene's `coarse_courant`):
+//! in a column at rest the error is
 //! smooth and Jacobi takes one particle layer an iteration; in a flow the solves converge in
 //! one to three iterations, and the build (about four passes over the neighbours, its eight
 //! sums by cell for every particle) would cost more than it saves.
@@ -191,6 +192,10 @@ impl Coarse {
     /// `pos` holds the particles' positions in its first three lanes; its fourth is scratch.
     pub fn build(&mut self, ctx: &Ctx, pos: &mut [PosScalar], active: &[bool], dt: f64) {
         let n = ctx.x.len();
+        if n == 0 {
+            *self = Coarse::default();
+            return;
+        }
         let h = ctx.kernel.support();
         let supports = AGGREGATE_SUPPORTS;
         let inv = 1.0 / (supports * (1.0 + 1e-9) * h);
@@ -286,12 +291,13 @@ impl Coarse {
             })
             .collect_into_vec(&mut self.stencil);
         // Galerkin's A_c, chunk by chunk of particles; the chunks' rows added in chunk order.
-        // In cell units u = (x - lo) / side, particle k's neighbours lie within h / side < 1/2
-        // of u_k, so their cells are in the 2 x 2 x 2 block from floor(u_k - 1/2): the columns
+        // In cell units u = (x - lo) / side, particle k's neighbours lie within h / side < 1/S
+        // of u_k (S the aggregates' side in supports, at least 2), so their cells are in the
+        // 2 x 2 x 2 block from floor(u_k - 1/S): the columns
         // u_kI of B P at k are eight vectors at most, indexed by their place in that block.
         // Each chunk's rows go in a list, found through a map from aggregate to local row that
         // every thread keeps (and clears after each chunk).
-        let half = 1.0 / supports;
+        let reach = 1.0 / supports;
         let chunks: Vec<Vec<(u32, [f64; 27])>> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map_init(
@@ -299,7 +305,7 @@ impl Coarse {
                 |at, c| {
                     let mut local: Vec<(u32, [f64; 27])> = Vec::new();
                     for k in c * CHUNK..((c + 1) * CHUNK).min(n) {
-                        let u = (ctx.x[k] - lo) * inv - half;
+                        let u = (ctx.x[k] - lo) * inv - reach;
                         // u > -1: the floor by truncation of u + 1.
                         let fl = |v: f64| (v + 1.0) as i32 - 1;
                         let base = [fl(u.x), fl(u.y), fl(u.z)];

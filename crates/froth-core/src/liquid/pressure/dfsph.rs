@@ -10,7 +10,8 @@
 //! respect to the positions: symmetric positive definite, because the pressure force is the
 //! energy-consistent one. We solve it by an active-set method: the particles compressed under
 //! v* form the active set; a preconditioned conjugate-gradient solve (Jacobi preconditioner,
-//! the DFSPH factor alpha_i = 1 / (J J^T)_ii) makes e vanish there; particles whose pressure
+//! the DFSPH factor alpha_i = 1 / (J J^T)_ii, and in a slow liquid's constant-density solve a
+//! coarse-grid correction besides, `coarse`) makes e vanish there; particles whose pressure
 //! came out negative leave the set, compressed ones outside join it, and the solve repeats
 //! from its last pressure (at most a few rounds). Each CG iteration costs the same two passes
 //! over the neighbours as a Jacobi iteration of Bender & Koschier's solver, but converges in

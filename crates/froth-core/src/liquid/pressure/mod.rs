@@ -27,7 +27,8 @@ const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
 /// A liquid nearly at rest carries its weight from step to step, the pressure changes little
 /// and smoothly, and Jacobi takes it one particle layer an iteration (13 iterations a step in
 /// the benchmark's 100k column at rest, 6 with the correction). In a flow the step is the
-/// CFL's, a Courant number of 0.2 in supports, and its solves converge in one to three
+/// CFL's, a Courant number of 0.2 cfl in supports (0.4 cfl in particle spacings; the
+/// benchmark's cfl is 1), and its solves converge in one to three
 /// iterations whatever the preconditioner, so the correction's making (about four passes
 /// over the neighbours) would be a loss: from the benchmark's 100k dam break at 0.25 s, built
 /// whenever two Jacobi iterations had not converged, 41 times in 60 steps for 3.85 iterations
