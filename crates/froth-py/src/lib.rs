@@ -272,7 +272,7 @@ fn load_scene(path: &str, overrides: Vec<(String, String)>, preview: bool) -> Py
 }
 
 /// A running simulation.
-#[pyclass(module = "froth._froth", unsendable)]
+#[pyclass(module = "froth._froth")]
 struct World {
     inner: CoreWorld,
     /// The resolved scene the world was built from (checkpoints carry it).
