@@ -13,7 +13,7 @@
 //! so they fall in at most two aggregates an axis: A_c is a 27-point stencil. Two supports wide
 //! (64 particles) gave as few iterations in a column at rest but three times the coarse solve's cost.
 //!
-//! `dfsph::solve` builds it at the start of a constant-density solve of at least 2,048
+//! `dfsph::solve` builds it at the start of a constant-density solve of at least 10,000
 //! particles in a liquid that moves slowly (`pressure::slow`, the scene's `coarse_courant`):
 //! in a column at rest the error is
 //! smooth and Jacobi takes one particle layer an iteration; in a flow the solves converge in
