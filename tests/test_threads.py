@@ -11,24 +11,8 @@ import gc
 import sys
 import threading
 
+from conftest import TINY_RUN
 from froth import _froth
-
-SCENE = """
-version = 1
-name = "threads"
-[simulation]
-end_time = 0.05
-[liquid]
-particle_radius = 0.01
-[[fluid]]
-min = [0.0, 0.0, 0.0]
-max = [0.06, 0.06, 0.04]
-[[solid]]
-name = "tank"
-shape = "container"
-min = [0.0, 0.0, 0.0]
-max = [0.06, 0.06, 0.1]
-"""
 
 
 def _in_thread(f):
@@ -47,10 +31,8 @@ def _in_thread(f):
     return out[0]
 
 
-def test_a_world_steps_and_is_dropped_on_another_thread(tmp_path):
-    p = tmp_path / "threads.toml"
-    p.write_text(SCENE)
-    w = _froth.World(_froth.load_scene(str(p)), 1)
+def test_a_world_steps_and_is_dropped_on_another_thread(write_scene):
+    w = _froth.World(_froth.load_scene(str(write_scene(TINY_RUN))), 1)
     dt = _in_thread(lambda: w.step(1.0))
     assert dt > 0.0 and w.steps == 1
     w.step(1.0)

@@ -14,7 +14,7 @@
 //! (64 particles) gave as few iterations in a column at rest but three times the coarse solve's cost.
 //!
 //! `dfsph::solve` builds it at the start of a constant-density solve of at least 10,000
-//! particles in a liquid that moves slowly (`pressure::slow`, the scene's `coarse_courant`):
+//! particles in a liquid that moves slowly (`pressure::coarse_pays`, the scene's `coarse_courant`):
 //! in a column at rest the error is
 //! smooth and Jacobi takes one particle layer an iteration; in a flow the solves converge in
 //! one to three iterations, and the build (about four passes over the neighbours, its eight
@@ -50,6 +50,13 @@ const PARALLEL_AGGREGATES: usize = 4096;
 
 /// Particles per chunk of the coarse matrix's assembly (fixed, so the sums' order is too).
 const CHUNK: usize = 2048;
+
+/// The low bits of cell coordinates (x, y, z in bits 0, 1, 2): within a 2 x 2 x 2 block they
+/// tell its cells apart.
+#[inline]
+fn low_bits(c: [i32; 3]) -> u8 {
+    ((c[0] & 1) | ((c[1] & 1) << 1) | ((c[2] & 1) << 2)) as u8
+}
 
 /// Stencil slot of a neighbour offset d in {-1, 0, 1}^3.
 #[inline]
@@ -141,8 +148,6 @@ pub struct Coarse {
     /// Each particle's aggregate, and its cell.
     agg: Vec<u32>,
     cell_of: Vec<[i32; 3]>,
-    /// The low bits of each particle's cell coordinates (x, y, z in bits 0, 1, 2).
-    parity: Vec<u8>,
     /// The aggregate of each cell of the particles' box (`u32::MAX`: none).
     id_of_cell: Vec<u32>,
     fill: Vec<u32>,
@@ -164,8 +169,6 @@ pub struct Coarse {
     z: Vec<f64>,
     d: Vec<f64>,
     ad: Vec<f64>,
-    /// Coarse iterations of the last solve, for diagnostics.
-    pub last_iterations: usize,
 }
 
 impl Coarse {
@@ -177,10 +180,12 @@ impl Coarse {
         self.cells.is_empty()
     }
     /// The aggregate of particle `k`.
+    #[cfg(test)]
     pub fn aggregate(&self, k: usize) -> usize {
         self.agg[k] as usize
     }
     /// A_c[i][j] (zero where j is not in i's stencil).
+    #[cfg(test)]
     pub fn entry(&self, i: usize, j: usize) -> f64 {
         self.stencil[i]
             .iter()
@@ -239,14 +244,13 @@ impl Coarse {
         let m = self.cells.len();
         let id_of_cell = &self.id_of_cell;
         let cell_of = &self.cell_of;
-        cell_of
-            .par_iter()
-            .map(|c| ((c[0] & 1) | ((c[1] & 1) << 1) | ((c[2] & 1) << 2)) as u8)
-            .collect_into_vec(&mut self.parity);
-        let parity = &self.parity;
         // Each record's fourth lane: its cell's low bits, or -1 if inactive.
         pos.par_iter_mut().enumerate().for_each(|(k, r)| {
-            r.0[3] = if active[k] { parity[k] as f64 } else { -1.0 };
+            r.0[3] = if active[k] {
+                low_bits(cell_of[k]) as f64
+            } else {
+                -1.0
+            };
         });
         let pos: &[PosScalar] = pos;
         cell_of
@@ -310,15 +314,14 @@ impl Coarse {
                         let fl = |v: f64| (v + 1.0) as i32 - 1;
                         let base = [fl(u.x), fl(u.y), fl(u.z)];
                         // A cell of the block is told by its coordinates' low bits alone.
-                        let bits = (base[0] & 1) | ((base[1] & 1) << 1) | ((base[2] & 1) << 2);
-                        let bits = bits as u8;
+                        let bits = low_bits(base);
                         // The sums of B_kj over k's active neighbours by the low bits of
                         // their cells (`parity_sums`), then by their place in the block.
                         let (idx, scale) = ctx.row(k);
                         let mut ps = parity_sums(pos, k, idx, scale);
                         if active[k] {
                             let g = ctx.grad_all(k);
-                            let q = parity[k] as usize;
+                            let q = low_bits(cell_of[k]) as usize;
                             ps[0][q] += g.x;
                             ps[1][q] += g.y;
                             ps[2][q] += g.z;
@@ -458,7 +461,6 @@ impl Coarse {
             z,
             d,
             ad,
-            last_iterations,
             ..
         } = self;
         let par = m >= PARALLEL_AGGREGATES;
@@ -481,7 +483,6 @@ impl Coarse {
         }
         d.copy_from_slice(z);
         let norm0 = dot(r, r).sqrt();
-        *last_iterations = 0;
         if norm0 == 0.0 {
             return;
         }
@@ -497,7 +498,7 @@ impl Coarse {
             }
             s
         };
-        for it in 0..COARSE_MAX_ITERATIONS {
+        for _ in 0..COARSE_MAX_ITERATIONS {
             {
                 let dd: &[f64] = d;
                 if par {
@@ -520,7 +521,6 @@ impl Coarse {
                 r[i] -= step * ad[i];
                 z[i] = r[i] * inv[i];
             }
-            *last_iterations = it + 1;
             if dot(r, r).sqrt() <= COARSE_TOLERANCE * norm0 {
                 break;
             }

@@ -49,7 +49,8 @@ pub struct SolveSettings {
     pub tolerance: f64,
     pub min_iterations: usize,
     pub max_iterations: usize,
-    /// Precondition with the coarse-grid correction (`coarse`) besides Jacobi.
+    /// Precondition with the coarse-grid correction (`coarse`) besides Jacobi
+    /// (`pressure::coarse_pays` decides).
     pub coarse: bool,
 }
 
@@ -106,7 +107,7 @@ pub fn solve(
         work.app.par_iter_mut().for_each(|a| *a = 0.0);
         fresh = true;
     }
-    let coarse = s.coarse && n >= COARSE_MIN_PARTICLES;
+    let coarse = s.coarse;
     if coarse {
         work.coarse
             .build(ctx, &mut work.packed.scalar, &work.active, dt);
@@ -127,7 +128,9 @@ pub fn solve(
                 .enumerate()
                 .for_each(|(i, (r, z))| {
                     *r = if active[i] { b[i] - app[i] } else { 0.0 };
-                    *z = jacobi(i, *r);
+                    if !coarse {
+                        *z = jacobi(i, *r);
+                    }
                 });
         }
         if coarse {
@@ -169,7 +172,10 @@ pub fn solve(
                         if active[i] {
                             *r -= step * ap[i];
                         }
-                        *z = jacobi(i, *r);
+                        // (With the coarse correction, `precondition` makes z below.)
+                        if !coarse {
+                            *z = jacobi(i, *r);
+                        }
                     });
             }
             let beta = if coarse {
@@ -339,7 +345,7 @@ const CG_TARGET: f64 = 0.95;
 /// layers deep and Jacobi converges about as fast. The ale preview (3,348 particles) with it
 /// from 2,048 on: 3.84 iterations a step at its frames after the pour against 3.74 without,
 /// and 1.018x (1.013-1.023) the simulation time, two runs of each alternating.
-const COARSE_MIN_PARTICLES: usize = 10_000;
+pub(super) const COARSE_MIN_PARTICLES: usize = 10_000;
 
 /// Scratch vectors of the conjugate-gradient solve.
 #[derive(Clone, Debug, Default)]

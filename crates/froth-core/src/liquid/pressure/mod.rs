@@ -22,19 +22,21 @@ use rayon::prelude::*;
 /// Minimum neighbour count for the divergence solve to act on a particle (Bender & Koschier).
 const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
 
-/// Whether the liquid moves by at most `courant` kernel supports in the step `dt`: then the
-/// constant-density solve's error is the smooth kind that the coarse-grid correction takes out.
-/// A liquid nearly at rest carries its weight from step to step, the pressure changes little
-/// and smoothly, and Jacobi takes it one particle layer an iteration (13 iterations a step in
-/// the benchmark's 100k column at rest, 6 with the correction). In a flow the step is the
-/// CFL's, a Courant number of 0.2 cfl in supports (0.4 cfl in particle spacings; the
-/// benchmark's cfl is 1), and its solves converge in one to three
-/// iterations whatever the preconditioner, so the correction's making (about four passes
-/// over the neighbours) would be a loss: from the benchmark's 100k dam break at 0.25 s, built
-/// whenever two Jacobi iterations had not converged, 41 times in 60 steps for 3.85 iterations
-/// a step against 3.93 without.
-fn slow(v: &[DVec3], dt: f64, support: f64, courant: f64) -> bool {
-    if courant <= 0.0 {
+/// Whether the coarse-grid correction pays: the liquid has at least
+/// `dfsph::COARSE_MIN_PARTICLES` (a small liquid is a few layers deep) and its fastest
+/// predicted velocity moves by at most `courant` kernel supports in the step `dt`. Then the
+/// constant-density solve's error is the smooth kind the correction takes out: a liquid
+/// nearly at rest carries its weight from step to step, the pressure changes little and
+/// smoothly, and Jacobi takes it one particle layer an iteration (the benchmark's 100k dam
+/// break from rest: 12.9 iterations a step over 0.1 s, 8.5 with the correction while it is
+/// slow). In a flow the step is the CFL's, a Courant number of 0.2 cfl in supports (0.4 cfl
+/// in particle spacings; the benchmark's cfl is 1), its solves converge in a few iterations
+/// whatever the preconditioner, and the correction's making (about four passes over the
+/// neighbours) would be a loss: from the benchmark's 100k dam break at 0.25 s, made whenever
+/// two Jacobi iterations had not converged, 41 times in 60 steps for 3.85 iterations a step
+/// against 3.93 without.
+fn coarse_pays(v: &[DVec3], dt: f64, support: f64, courant: f64) -> bool {
+    if courant <= 0.0 || v.len() < dfsph::COARSE_MIN_PARTICLES {
         return false;
     }
     let vmax = reduce::max(v.len(), 0.0, |i| v[i].length());
@@ -121,7 +123,7 @@ pub fn solve(
                 max_iterations: *max_iterations,
                 // The divergence solve meets its tolerance in one iteration or two.
                 coarse: phase == Phase::Density
-                    && slow(&scratch.v_star, dt, ctx.kernel.support(), *coarse_courant),
+                    && coarse_pays(&scratch.v_star, dt, ctx.kernel.support(), *coarse_courant),
             };
             let rep = dfsph::solve(
                 ctx,
