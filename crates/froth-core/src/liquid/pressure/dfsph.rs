@@ -341,12 +341,6 @@ const WARM_BAND: f64 = 0.05;
 /// counts particles that changed sides, still meets it.
 const CG_TARGET: f64 = 0.95;
 
-/// Below this many particles the coarse-grid correction is not made: a small liquid is a few
-/// layers deep and Jacobi converges about as fast. The ale preview (3,348 particles) with it
-/// from 2,048 on: 3.84 iterations a step at its frames after the pour against 3.74 without,
-/// and 1.018x (1.013-1.023) the simulation time, two runs of each alternating.
-pub(super) const COARSE_MIN_PARTICLES: usize = 10_000;
-
 /// Scratch vectors of the conjugate-gradient solve.
 #[derive(Clone, Debug, Default)]
 pub struct Work {

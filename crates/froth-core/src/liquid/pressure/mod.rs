@@ -22,8 +22,14 @@ use rayon::prelude::*;
 /// Minimum neighbour count for the divergence solve to act on a particle (Bender & Koschier).
 const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
 
+/// Below this many particles the coarse-grid correction is not made: a small liquid is a few
+/// layers deep and Jacobi converges about as fast. The ale preview (3,348 particles) with it
+/// from 2,048 on: 3.84 iterations a step at its frames after the pour against 3.74 without,
+/// and 1.018x (1.013-1.023) the simulation time, two runs of each alternating.
+const COARSE_MIN_PARTICLES: usize = 10_000;
+
 /// Whether the coarse-grid correction pays: the liquid has at least
-/// `dfsph::COARSE_MIN_PARTICLES` (a small liquid is a few layers deep) and its fastest
+/// `COARSE_MIN_PARTICLES` (a small liquid is a few layers deep) and its fastest
 /// predicted velocity moves by at most `courant` kernel supports in the step `dt`. Then the
 /// constant-density solve's error is the smooth kind the correction takes out: a liquid
 /// nearly at rest carries its weight from step to step, the pressure changes little and
@@ -36,7 +42,7 @@ const DIVERGENCE_MIN_NEIGHBORS: u32 = 20;
 /// two Jacobi iterations had not converged, 41 times in 60 steps for 3.85 iterations a step
 /// against 3.93 without.
 fn coarse_pays(v: &[DVec3], dt: f64, support: f64, courant: f64) -> bool {
-    if courant <= 0.0 || v.len() < dfsph::COARSE_MIN_PARTICLES {
+    if courant <= 0.0 || v.len() < COARSE_MIN_PARTICLES {
         return false;
     }
     let vmax = reduce::max(v.len(), 0.0, |i| v[i].length());
