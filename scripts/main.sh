@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: set up, then simulate the preview ale pour end to end, reconstruct its
-# liquid surfaces, render every frame in layers (liquid, bubbles, glass, composite), make a
+# liquid surfaces, render every frame in layers (liquid, bubbles, foam, glass, composite), make a
 # video of the composite and plot the run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,6 +13,6 @@ RUN=out/ale-preview
 .venv/bin/froth plot "$RUN" > /dev/null
 echo "froth: the preview ale pour is in $RUN:"
 echo "  frames (liquid_*, bubbles_*: PLY and VTU), surface meshes (surface_*.ply), stats.csv, scene.toml"
-echo "  renders: $RUN/render/{liquid,bubbles,glass,composite}/NNNNN.png"
+echo "  renders: $RUN/render/{liquid,bubbles,foam,glass,composite}/NNNNN.png"
 echo "  video:   $RUN/composite.mp4"
 echo "  plots:   $RUN/plots/*.png"

@@ -59,7 +59,7 @@ def rgba(path):
 def test_every_layer_of_every_frame_is_an_rgba_png(rendered):
     out, stdout = rendered
     assert "12 images written" in stdout, stdout
-    for layer in ("liquid", "bubbles", "glass", "composite"):
+    for layer in ("liquid", "bubbles", "foam", "glass", "composite"):
         names = sorted(p.name for p in (out / "render" / layer).glob("*.png"))
         assert names == ["00000.png", "00001.png", "00002.png"], (layer, names)
         im = Image.open(out / "render" / layer / "00002.png")
@@ -216,7 +216,7 @@ def test_bad_requests_say_what_is_allowed(rendered, tmp_path):
     out, _ = rendered
     cases = [
         (("render", tmp_path / "nope"), "no such run directory"),
-        (("render", out, "--layers", "liquid,foam"), "allowed: liquid, bubbles, glass, composite"),
+        (("render", out, "--layers", "liquid,froth"), "allowed: liquid, bubbles, foam, glass, composite"),
         (("render", out, "--camera", "top"), "allowed: default"),
         (("render", out, "--frames", "7:9"), "no frames in --frames"),
         (("render", out, "--size", "8"), "allowed 16 to 8192"),
@@ -383,8 +383,8 @@ def test_mitsuba_still_renders_every_layer(rendered):
     out, _ = rendered
     rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "16", "--frames", "2",
                                 "--renderer", "mitsuba", "--quiet", "--out", out / "mitsuba")
-    assert rc == 0 and "4 images written" in stdout, (stdout, err)
-    for layer in ("liquid", "bubbles", "glass", "composite"):
+    assert rc == 0 and "5 images written" in stdout, (stdout, err)
+    for layer in ("liquid", "bubbles", "foam", "glass", "composite"):
         im = Image.open(out / "mitsuba" / layer / "00002.png")
         assert im.mode == "RGBA" and im.size == (64, 64)
     rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "16", "--frames", "2",

@@ -145,10 +145,10 @@ def parser() -> argparse.ArgumentParser:
     pl.add_argument("--times", type=_times, help=f"times [s] of the bubble-size distributions, comma separated, at most {MAX_TIMES} "
                     "(default: four over the run)")
 
-    rd = sub.add_parser("render", help="render a run's frames with Cycles (or Mitsuba 3), in layers: liquid, bubbles, glass, composite")
+    rd = sub.add_parser("render", help="render a run's frames with Cycles (or Mitsuba 3), in layers: liquid, bubbles, foam, glass, composite")
     rd.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
     rd.add_argument("--look", choices=["ale", "stout", "champagne", "water"], help="materials (default: the scene's render.look)")
-    rd.add_argument("--layers", type=_text("layers, comma separated"), help="comma separated, of liquid,bubbles,glass,composite (default: all four)")
+    rd.add_argument("--layers", type=_text("layers, comma separated"), help="comma separated, of liquid,bubbles,foam,glass,composite (default: all five)")
     rd.add_argument("--preview", action="store_true", help="fast: a small image (320 px) and few samples per pixel (Cycles 8, Mitsuba 12)")
     rd.add_argument("--renderer", choices=["cycles", "mitsuba"], help="Blender's Cycles, denoised (default), or Mitsuba 3's volumetric path tracer")
     rd.add_argument("--denoise", action=argparse.BooleanOptionalAction, default=None,

@@ -136,6 +136,116 @@ def _mesh(bpy, name: str, v: np.ndarray, t: np.ndarray, n: np.ndarray | None = N
     return ob
 
 
+def _face_attribute(ob, name: str, values: np.ndarray) -> None:
+    """A float per triangle, for a shader to read (the Attribute node)."""
+    a = ob.data.attributes.new(name, "FLOAT", "FACE")
+    a.data.foreach_set("value", np.asarray(values, np.float32))
+
+
+def _liquid(bpy, name: str, ior: float, absorption):
+    """The liquid: a dielectric at its index around its absorbing medium; where the surface
+    lies against a solid (face attribute ``wall`` = 1, ``froth.contact``) it bends no ray and
+    only marks where the medium begins, the solid's own surface there doing the refraction.
+    One material for both, so a ray that enters the medium through one kind of face leaves
+    it through the other (Cycles' volume stack pairs an exit with its entry by object and
+    shader)."""
+    m = _glass(bpy, name, ior, absorption)
+    nt = m.node_tree
+    out = nt.nodes["Material Output"]
+    g = out.inputs["Surface"].links[0].from_node
+    tr = nt.nodes.new("ShaderNodeBsdfTransparent")
+    at = nt.nodes.new("ShaderNodeAttribute")
+    at.attribute_type = "GEOMETRY"
+    at.attribute_name = "wall"
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    nt.links.new(at.outputs["Fac"], mix.inputs[0])
+    nt.links.new(g.outputs[0], mix.inputs[1])
+    nt.links.new(tr.outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out.inputs["Surface"])
+    return m
+
+
+def _wet_glass(bpy, name: str, wet, liquid_ior: float):
+    """A glass whose inner wall (face attribute ``inner`` = 1) refracts at glass over liquid
+    where the wet map (``froth.contact.WetMap``) says the liquid lies against it, and at glass
+    over air elsewhere: the map is looked up by the azimuth around the glass's axis and the
+    height of each shading point."""
+    m, nt, out = _material(bpy, name)
+    g = nt.nodes.new("ShaderNodeBsdfGlass")
+    g.inputs["Roughness"].default_value = 0.0
+    nt.links.new(g.outputs[0], out.inputs["Surface"])
+    rows, cols = wet.image.shape
+    img = bpy.data.images.new(name + "_wet", cols, rows, alpha=False, float_buffer=True)
+    px = np.repeat(wet.image[..., None], 4, axis=-1)
+    px[..., 3] = 1.0
+    img.pixels.foreach_set(px.astype(np.float32).ravel())
+    img.pack()
+    geo = nt.nodes.new("ShaderNodeNewGeometry")
+    sub = nt.nodes.new("ShaderNodeVectorMath")
+    sub.operation = "SUBTRACT"
+    sub.inputs[1].default_value = (wet.centre[0], wet.centre[1], 0.0)
+    sep = nt.nodes.new("ShaderNodeSeparateXYZ")
+    nt.links.new(geo.outputs["Position"], sub.inputs[0])
+    nt.links.new(sub.outputs["Vector"], sep.inputs[0])
+    at2 = nt.nodes.new("ShaderNodeMath")
+    at2.operation = "ARCTAN2"
+    nt.links.new(sep.outputs["Y"], at2.inputs[0])
+    nt.links.new(sep.outputs["X"], at2.inputs[1])
+    u = nt.nodes.new("ShaderNodeMath")
+    u.operation = "MULTIPLY_ADD"
+    u.inputs[1].default_value = 1.0 / (2 * math.pi)
+    u.inputs[2].default_value = 0.5
+    nt.links.new(at2.outputs[0], u.inputs[0])
+    v = nt.nodes.new("ShaderNodeMath")
+    v.operation = "MULTIPLY_ADD"
+    v.inputs[1].default_value = 1.0 / (wet.z1 - wet.z0)
+    v.inputs[2].default_value = -wet.z0 / (wet.z1 - wet.z0)
+    nt.links.new(sep.outputs["Z"], v.inputs[0])
+    uv = nt.nodes.new("ShaderNodeCombineXYZ")
+    nt.links.new(u.outputs[0], uv.inputs["X"])
+    nt.links.new(v.outputs[0], uv.inputs["Y"])
+    tex = nt.nodes.new("ShaderNodeTexImage")
+    tex.image = img
+    tex.interpolation = "Linear"
+    tex.extension = "EXTEND"
+    img.colorspace_settings.name = "Non-Color"
+    nt.links.new(uv.outputs["Vector"], tex.inputs["Vector"])
+    step = nt.nodes.new("ShaderNodeMath")
+    step.operation = "GREATER_THAN"
+    step.inputs[1].default_value = 0.5
+    nt.links.new(tex.outputs["Color"], step.inputs[0])
+    inner = nt.nodes.new("ShaderNodeAttribute")
+    inner.attribute_type = "GEOMETRY"
+    inner.attribute_name = "inner"
+    w = nt.nodes.new("ShaderNodeMath")
+    w.operation = "MULTIPLY"
+    nt.links.new(step.outputs[0], w.inputs[0])
+    nt.links.new(inner.outputs["Fac"], w.inputs[1])
+    ior = nt.nodes.new("ShaderNodeMath")
+    ior.operation = "MULTIPLY_ADD"
+    ior.inputs[1].default_value = IOR_GLASS / liquid_ior - IOR_GLASS
+    ior.inputs[2].default_value = IOR_GLASS
+    nt.links.new(w.outputs[0], ior.inputs[0])
+    nt.links.new(ior.outputs[0], g.inputs["IOR"])
+    return m
+
+
+def inner_faces(v: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """A glass's or tank's faces that face its inside: normals (by the winding, outward from the
+    solid) towards the vertical axis through the middle of its bounds, or up above its foot."""
+    v = np.asarray(v, float)
+    t = np.asarray(t)
+    a, b, c = v[t[:, 0]], v[t[:, 1]], v[t[:, 2]]
+    n = np.cross(b - a, c - a)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+    ctr = (a + b + c) / 3
+    lo, hi = v.min(0), v.max(0)
+    rad = ctr[:, :2] - 0.5 * (lo[:2] + hi[:2])
+    rn = np.linalg.norm(rad, axis=1)
+    radial = np.einsum("ij,ij->i", n[:, :2], rad) / np.maximum(rn, 1e-12)
+    return (radial < -0.5) | ((n[:, 2] > 0.7) & (ctr[:, 2] > lo[2] + 1e-6) & (ctr[:, 2] < hi[2] - 1e-6))
+
+
 def _material(bpy, name: str):
     m = bpy.data.materials.new(name)
     nt = m.node_tree
@@ -223,6 +333,136 @@ def _points(bpy, name: str, x: np.ndarray, r: np.ndarray, material):
     return ob
 
 
+# Light in a foam: the transport mean free path is proportional to the bubble diameter,
+# about l* = 3.5 d (Durian, Weitz & Pine 1991, Science 252, 686: diffusing-wave spectroscopy
+# of a shaving foam as it coarsens; it grows as the foam dries, Vera, Saint-Jalmes & Durian
+# 2001, Appl. Opt. 40, 4210). Rendered as isotropic scattering with sigma_t = 1 / l*.
+FOAM_LSTAR_PER_D = 3.5
+# A foam's bubbles as the volume's spheres: grown by this factor so that packed spheres (the
+# simulation keeps them just touching) fill the space between them, as the films do.
+FOAM_FILL = 1.3
+# Levels of the foam's local mean diameter, 15 % apart (``foam_levels``).
+FOAM_LEVEL_STEP = 1.15
+
+
+def foam_albedo(reflectance) -> np.ndarray:
+    """The single-scattering albedo per channel that gives a deep, isotropically scattering
+    medium the diffuse reflectance `reflectance` (the look's foam colour): Kubelka-Munk's
+    R = (1 - s) / (1 + s) with s = sqrt(1 - albedo) (isotropic scattering)."""
+    R = np.clip(np.asarray(reflectance, float), 1e-3, 0.999)
+    s = (1 - R) / (1 + R)
+    return 1 - s * s
+
+
+def foam_levels(x: np.ndarray, r: np.ndarray, step: float = FOAM_LEVEL_STEP) -> list[tuple[float, np.ndarray]]:
+    """The head's bubbles grouped by the foam's local mean diameter, for its scattering: light
+    in a foam averages over its transport length l*, so the diameter that sets l* is the mean
+    over a region of that size, not one bubble's. The head is cut into cubes of the l* of its
+    mean diameter; each cube's mean diameter d is rounded to a level (levels `step` apart in
+    ratio), and each bubble goes to its cube's level. Returns (level's diameter, bubble
+    indices) per level, smallest first. Neighbouring levels meet only where the foam's mean size
+    changes, so the media of two levels overlap only there."""
+    if len(r) == 0:
+        return []
+    d = 2 * r
+    cell = FOAM_LSTAR_PER_D * float(np.mean(d))
+    key = np.floor((x - x.min(0)) / cell).astype(np.int64)
+    _, cube = np.unique(key, axis=0, return_inverse=True)
+    cube = cube.ravel()
+    mean = np.bincount(cube, weights=d) / np.bincount(cube)
+    level = np.round(np.log(mean / mean.min()) / math.log(step)).astype(np.int64)
+    of = level[cube]
+    out = []
+    for v in np.unique(of):
+        idx = np.nonzero(of == v)[0]
+        out.append((float(np.mean(d[idx])), idx))
+    return out
+
+
+def head_boundary(x: np.ndarray, r: np.ndarray, others: np.ndarray | None = None) -> np.ndarray:
+    """Which of the foam's bubbles (`x`, `r`) lie at its boundary: its top, its underside and
+    against the glass, where a viewer sees single bubbles. A bubble is at the boundary when, in
+    any of 14 directions (the axes and the cube's diagonals), the cell a bubble's spacing beyond
+    it holds no other foam bubble (nor one of `others`, the foam spheres outside the volume)."""
+    if len(x) == 0:
+        return np.zeros(0, bool)
+    pts = x if others is None or len(others) == 0 else np.vstack([x, others])
+    cell = 2.2 * float(np.median(r))
+    lo = pts.min(0) - 4 * cell
+    key = lambda p: np.floor((p - lo) / cell).astype(np.int64)
+    k = key(pts)
+    dims = k.max(0) + 8
+    occ = np.zeros(int(dims[0] * dims[1] * dims[2]), bool)
+    flat = lambda k: (k[:, 0] * dims[1] + k[:, 1]) * dims[2] + k[:, 2]
+    occ[flat(k)] = True
+    dirs = [np.eye(3)[i] * s for i in range(3) for s in (-1, 1)]
+    dirs += [np.array([a, b, c]) / math.sqrt(3) for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]
+    edge = np.zeros(len(x), bool)
+    for d in dirs:
+        q = key(x + d[None, :] * (r[:, None] + cell))
+        q = np.clip(q, 0, dims - 1)
+        edge |= ~occ[flat(q)]
+    return edge
+
+
+def _foam_volume(bpy, name: str, x: np.ndarray, r: np.ndarray, look, voxel: float):
+    """The head as a scattering medium, an object per level of the foam's local mean diameter
+    (``foam_levels``): the union of its bubbles, grown by FOAM_FILL, as a grid (geometry
+    nodes' Points to Volume), filled with a homogeneous medium of sigma_t = 1 / l*(d) and the
+    albedo of the look's foam colour (``foam_albedo``). A constant density inside the grid's
+    voxels renders about 3x faster than one read from the grid (docs/design/rendering.md)."""
+    albedo = foam_albedo(look.foam)
+    obs = []
+    for i, (d, idx) in enumerate(foam_levels(x, r)):
+        sigma = 1.0 / (FOAM_LSTAR_PER_D * d)
+        m, nt, out = _material(bpy, f"{name}{i}")
+        sc = nt.nodes.new("ShaderNodeVolumeScatter")
+        sc.inputs["Color"].default_value = (*map(float, albedo), 1.0)
+        sc.inputs["Anisotropy"].default_value = 0.0
+        sc.inputs["Density"].default_value = sigma
+        ab = nt.nodes.new("ShaderNodeVolumeAbsorption")
+        # Cycles: sigma_a = density (1 - colour).
+        ab.inputs["Color"].default_value = (*map(float, albedo), 1.0)
+        ab.inputs["Density"].default_value = sigma
+        add = nt.nodes.new("ShaderNodeAddShader")
+        nt.links.new(sc.outputs[0], add.inputs[0])
+        nt.links.new(ab.outputs[0], add.inputs[1])
+        nt.links.new(add.outputs[0], out.inputs["Volume"])
+        me = bpy.data.meshes.new(f"{name}{i}")
+        me.vertices.add(len(idx))
+        me.vertices.foreach_set("co", np.asarray(x[idx], np.float32).ravel())
+        a = me.attributes.new("radius", "FLOAT", "POINT")
+        a.data.foreach_set("value", np.asarray(FOAM_FILL * r[idx], np.float32))
+        me.update()
+        ob = bpy.data.objects.new(f"{name}{i}", me)
+        bpy.context.scene.collection.objects.link(ob)
+        tree = bpy.data.node_groups.new(f"{name}{i}_nodes", "GeometryNodeTree")
+        tree.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
+        tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+        gi = tree.nodes.new("NodeGroupInput")
+        go = tree.nodes.new("NodeGroupOutput")
+        m2p = tree.nodes.new("GeometryNodeMeshToPoints")
+        na = tree.nodes.new("GeometryNodeInputNamedAttribute")
+        na.data_type = "FLOAT"
+        na.inputs["Name"].default_value = "radius"
+        p2v = tree.nodes.new("GeometryNodePointsToVolume")
+        p2v.inputs["Density"].default_value = 1.0
+        p2v.inputs["Resolution Mode"].default_value = "Size"
+        p2v.inputs["Voxel Size"].default_value = float(voxel)
+        sm = tree.nodes.new("GeometryNodeSetMaterial")
+        sm.inputs["Material"].default_value = m
+        tree.links.new(gi.outputs[0], m2p.inputs["Mesh"])
+        tree.links.new(na.outputs["Attribute"], m2p.inputs["Radius"])
+        tree.links.new(m2p.outputs["Points"], p2v.inputs["Points"])
+        tree.links.new(na.outputs["Attribute"], p2v.inputs["Radius"])
+        tree.links.new(p2v.outputs["Volume"], sm.inputs["Geometry"])
+        tree.links.new(sm.outputs["Geometry"], go.inputs[0])
+        mod = ob.modifiers.new("volume", "NODES")
+        mod.node_group = tree
+        obs.append(ob)
+    return obs
+
+
 def _camera(bpy, cam: Camera):
     eye, tgt, up = (np.asarray(c, float) for c in (cam.position, cam.target, cam.up))
     z = eye - tgt
@@ -273,7 +513,10 @@ def _settings(bpy, size, spp: int, max_depth: int, seed: int, denoise: bool, acc
     cy.seed = int(seed)
     cy.max_bounces = cy.transmission_bounces = cy.transparent_max_bounces = int(max_depth)
     cy.glossy_bounces = cy.diffuse_bounces = min(int(max_depth), 8)
-    cy.volume_bounces = 2
+    # The head is a deep scattering medium (an optical depth of 5-10): light leaves it after
+    # tens of scatterings, so the volume's bounces are not cut short.
+    cy.volume_bounces = 64
+    cy.volume_step_rate = 1.0
     cy.use_auto_tile = False
     # One light (the world): the light tree only costs time here (10 % measured).
     cy.use_light_tree = False
@@ -304,6 +547,8 @@ def _clear(bpy) -> None:
     for coll in (bpy.data.objects, bpy.data.meshes, bpy.data.materials, bpy.data.node_groups, bpy.data.cameras):
         for item in list(coll):
             coll.remove(item)
+    for item in [im for im in bpy.data.images if im.name != "studio"]:
+        bpy.data.images.remove(item)
 
 
 def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: tuple[int, int], spp: int,
@@ -316,11 +561,13 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
         sc = _settings(bpy, size, spp, max_depth, seed, denoise, accurate)
     _clear(bpy)
     _camera(bpy, cam)
-    groups: dict[str, list] = {"liquid": [], "bubbles": [], "glass": [], "floor": []}
+    groups: dict[str, list] = {"liquid": [], "bubbles": [], "foam": [], "glass": [], "floor": []}
     if frame.surface is not None:
         v, t, n = read_mesh_ply(frame.surface, normals=True)
         ob = _mesh(bpy, "liquid", v, t, n)
-        ob.data.materials.append(_glass(bpy, "liquid", look.ior, look.absorption))
+        ob.data.materials.append(_liquid(bpy, "liquid", look.ior, look.absorption))
+        wall = frame.wall_faces if frame.wall_faces is not None and len(frame.wall_faces) == len(t) else np.zeros(len(t), bool)
+        _face_attribute(ob, "wall", wall)
         groups["liquid"].append(ob)
     if len(frame.bubble_x):
         inside = frame.bubble_inside
@@ -335,15 +582,26 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
                 gas = _diffuse(bpy, "cream", look.foam)
             ob = _points(bpy, "gas", x[inside], r[inside], gas)
             groups["bubbles"].append(ob)
-        for dry in (True, False):
-            sel = ~inside & (frame.bubble_dry == dry)
+        # The head: its dry bubbles as a scattering medium, with single bubbles drawn only at
+        # its boundary (top, underside, against the glass) and where the foam is still wet.
+        head = ~inside & frame.bubble_dry
+        wet = ~inside & ~frame.bubble_dry
+        edge = np.zeros(len(x), bool)
+        if head.any():
+            edge[head] = head_boundary(x[head], r[head], x[wet])
+            voxel = float(np.clip(0.6 * np.median(r[head]), 1.5e-4, 2e-3))
+            groups["foam"] += _foam_volume(bpy, "head", x[head], r[head], look, voxel)
+        for dry, sel in ((True, edge), (False, wet)):
             if sel.any():
                 ob = _points(bpy, f"foam{int(dry)}", x[sel], r[sel], _foam(bpy, f"foam{int(dry)}", look.foam, dry))
-                groups["bubbles"].append(ob)
+                groups["foam"].append(ob)
     for k, (name, kind, p) in enumerate(frame.solids):
         v, t = read_mesh_ply(p)
         ob = _mesh(bpy, f"solid{k}", v, t, None, smooth=kind in ("glass", "container"))
-        if kind in ("glass", "container"):
+        if kind in ("glass", "container") and k in frame.wet:
+            ob.data.materials.append(_wet_glass(bpy, f"glass{k}", frame.wet[k], look.ior))
+            _face_attribute(ob, "inner", inner_faces(v, t))
+        elif kind in ("glass", "container"):
             ob.data.materials.append(_glass(bpy, f"glass{k}", IOR_GLASS))
         else:
             m, nt, out = _material(bpy, f"plastic{k}")
@@ -364,7 +622,7 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
         ob.data.materials.append(_diffuse(bpy, "floor", (0.06, 0.06, 0.065)))
         groups["floor"].append(ob)
     for layer, path in paths.items():
-        want = {"liquid", "bubbles", "glass", "floor"} if layer == "composite" else {layer}
+        want = set(groups) if layer == "composite" else {layer}
         for g, obs in groups.items():
             for ob in obs:
                 _show(ob, g in want)

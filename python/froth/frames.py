@@ -36,7 +36,7 @@ SURFACE_RE = re.compile(r"surface_(\d+)\.ply")
 # `.STEM.partial.mp4` (videos, whose encoder picks the container by the extension).
 PARTIAL_RE = re.compile(r"\..+\.partial(\.[A-Za-z0-9]+)?")
 PLOT_NAMES = ("bubble_counts.png", "gas_budget.png", "head.png", "bubble_sizes.png", "summary.png")
-RENDER_LAYERS = ("liquid", "bubbles", "glass", "composite")
+RENDER_LAYERS = ("liquid", "bubbles", "foam", "glass", "composite")
 VIDEO_RE = re.compile(r"(liquid|bubbles|glass|composite)(-.+)?\.mp4")
 RUN_FILES = ("liquid.pvd", "bubbles.pvd", "stats.csv")
 

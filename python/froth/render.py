@@ -38,15 +38,16 @@ import math
 import os
 import sys
 import tempfile
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from froth import contact
 from froth.frames import RunDirError, dir_name, frame_numbers, positions, read_ply, run_scene, write_atomic
 from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
-LAYERS = ("liquid", "bubbles", "glass", "composite")
+LAYERS = ("liquid", "bubbles", "foam", "glass", "composite")
 VARIANT = "scalar_rgb"
 
 IOR_GAS = 1.000293
@@ -264,6 +265,10 @@ class FrameData:
     bubble_inside: np.ndarray  # inside the liquid's surface (gas in liquid) or not (foam)
     solids: list  # (name, kind, PLY path)
     floor_z: float
+    # Where the liquid touches the solids (``froth.contact``): its triangles in the wall band
+    # (None: none) and, per solid index, the wet map of a glass's or tank's inner wall.
+    wall_faces: np.ndarray | None = None
+    wet: dict = field(default_factory=dict)
 
 
 def _spheres(prefix: str, x: np.ndarray, r: np.ndarray, bsdf: dict, exterior: dict | None = None) -> dict:
@@ -302,7 +307,7 @@ def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size:
         },
     }
     medium = {"type": "ref", "id": "liquid_medium"}
-    want = {"liquid", "bubbles", "glass"} if layer == "composite" else {layer}
+    want = {"liquid", "bubbles", "foam", "glass"} if layer == "composite" else {layer}
     if "liquid" in want and frame.surface is not None:
         sc["liquid"] = {
             "type": "ply",
@@ -310,9 +315,9 @@ def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size:
             "bsdf": {"type": "dielectric", "int_ior": look.ior, "ext_ior": 1.0},
             "interior": medium,
         }
+    inside = frame.bubble_inside
+    x, r = frame.bubble_x, frame.bubble_r
     if "bubbles" in want and len(frame.bubble_x):
-        inside = frame.bubble_inside
-        x, r = frame.bubble_x, frame.bubble_r
         if look.in_liquid == "gas":
             # Gas in liquid: the interface's index ratio is liquid to gas, and the liquid's
             # absorbing medium surrounds the bubble when the liquid is in the picture.
@@ -322,6 +327,8 @@ def build_scene(mi, frame: FrameData, look: Look, cam: Camera, layer: str, size:
         else:
             cream = {"type": "diffuse", "reflectance": _rgb(look.foam)}
             sc.update(_spheres("gas", x[inside], r[inside], cream))
+    if "foam" in want and len(frame.bubble_x):
+        # Mitsuba draws the head as its bubbles (Cycles as a scattering medium, froth.cycles).
         for dry in (True, False):
             sel = ~inside & (frame.bubble_dry == dry)
             sc.update(_spheres(f"foam{int(dry)}_", x[sel], r[sel], _foam_bsdf(look.foam, dry)))
@@ -382,6 +389,7 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
             br = cols["radius"].astype(np.float64)
             bd = cols["dry"].astype(bool)
     meshes = scene.solid_meshes(time, segments)
+    wall, wet = None, {}
     if has_liquid and meshes:
         # The reconstructed surface reaches a little past the particles, into a glass wall: pull
         # it back to WALL_GAP outside the solids, so that liquid and glass never overlap (two
@@ -389,6 +397,18 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
         surface = tmp / f"liquid_at_walls_{k:05d}.ply"
         solid_set = solid_set or scene.solids()
         _write_temporary(surface, mesh_ply_bytes(solid_set.push_out(v, time, WALL_GAP), t, n))
+        # Where it touches them, one interface (froth.contact).
+        pb = solid_set.push_out(v, time, contact.WALL_BAND)
+        band = contact.wall_band(v, pb)
+        if band.any():
+            wall = contact.wall_faces(t, band)
+            d = pb[band] - v[band]
+            d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+            for i, (_, kind, sv, _) in enumerate(meshes):
+                if kind in ("glass", "container"):
+                    m = contact.wet_map(pb[band], d, sv)
+                    if m is not None:
+                        wet[i] = m
     solids = []
     floor = math.inf
     for i, (name, kind, v, t) in enumerate(meshes):
@@ -400,7 +420,7 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
     if not math.isfinite(floor):
         floor = 0.0
     surface = surface if has_liquid else None
-    return FrameData(surface, bx, br, bd, points_inside(mi, surface, bx), solids, floor)
+    return FrameData(surface, bx, br, bd, points_inside(mi, surface, bx), solids, floor, wall if has_liquid else None, wet)
 
 
 @dataclass
