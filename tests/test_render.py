@@ -58,7 +58,7 @@ def rgba(path):
 
 def test_every_layer_of_every_frame_is_an_rgba_png(rendered):
     out, stdout = rendered
-    assert "12 images written" in stdout, stdout
+    assert "15 images written" in stdout, stdout
     for layer in ("liquid", "bubbles", "foam", "glass", "composite"):
         names = sorted(p.name for p in (out / "render" / layer).glob("*.png"))
         assert names == ["00000.png", "00001.png", "00002.png"], (layer, names)
@@ -193,7 +193,7 @@ def test_rerender_skips_done_frames_and_force_redoes_them(rendered):
     # rendered again.
     rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet",
                                 "--frames", "0:1", "--layers", "liquid", "--look", "stout")
-    assert rc == 0 and "2 images written" in stdout and "12 images were made with other settings (look)" in err, (stdout, err)
+    assert rc == 0 and "2 images written" in stdout and "15 images were made with other settings (look)" in err, (stdout, err)
     assert sorted(p.name for p in (out / "render").rglob("*.png")) == ["00000.png", "00001.png"]
     stout = rgba(out / "render" / "liquid" / "00001.png")
     rc, stdout, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet",
@@ -224,7 +224,7 @@ def test_bad_requests_say_what_is_allowed(rendered, tmp_path):
         (("render", out, "--renderer", "povray"), "invalid choice: 'povray' (choose from 'cycles', 'mitsuba')"),
         (("render", out, "--renderer", "mitsuba", "--denoise"), "Mitsuba's renders are not denoised"),
         (("video", tmp_path), "no rendered frames"),
-        (("video", out, "--layer", "foam"), "allowed: liquid"),
+        (("video", out, "--layer", "froth"), "allowed: liquid"),
     ]
     for args, words in cases:
         rc, _, err = froth_cmd(*args)

@@ -30,8 +30,8 @@ WALL_BAND = 7.5e-4
 # The wet map's texel: about 0.25 mm of height and half a degree of azimuth.
 TEXEL = 2.5e-4
 AZIMUTH_BINS = 720
-# Gaps between band vertices filled by the closing [m]: about a surface triangle's edge.
-CLOSING = 1.0e-3
+# Gaps between band vertices filled by the closing [m]: a few of a surface triangle's edges.
+CLOSING = 2.0e-3
 
 
 @dataclass

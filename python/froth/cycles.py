@@ -21,6 +21,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +31,8 @@ from froth.render import IOR_GAS, IOR_GLASS, Camera, FrameData, Look, RenderErro
 from froth.surface import read_mesh_ply
 
 _BPY = None
+# The seconds Cycles took for each layer of the last frame (``froth.render_bench`` reads them).
+LAYER_SECONDS: dict[str, float] = {}
 
 
 class _Held:
@@ -142,6 +145,23 @@ def _face_attribute(ob, name: str, values: np.ndarray) -> None:
     a.data.foreach_set("value", np.asarray(values, np.float32))
 
 
+def _contact_switch(nt):
+    """A value node, named "contact", that turns the shared interface on (1: liquid and glass
+    in the picture) or off (0: a layer that shows one of them alone, which then has its own
+    whole surface against air)."""
+    v = nt.nodes.new("ShaderNodeValue")
+    v.name = "contact"
+    v.outputs[0].default_value = 1.0
+    return v
+
+
+def _set_contact(materials, on: bool) -> None:
+    for m in materials:
+        node = m.node_tree.nodes.get("contact")
+        if node is not None:
+            node.outputs[0].default_value = 1.0 if on else 0.0
+
+
 def _liquid(bpy, name: str, ior: float, absorption):
     """The liquid: a dielectric at its index around its absorbing medium; where the surface
     lies against a solid (face attribute ``wall`` = 1, ``froth.contact``) it bends no ray and
@@ -157,8 +177,13 @@ def _liquid(bpy, name: str, ior: float, absorption):
     at = nt.nodes.new("ShaderNodeAttribute")
     at.attribute_type = "GEOMETRY"
     at.attribute_name = "wall"
+    on = _contact_switch(nt)
+    both = nt.nodes.new("ShaderNodeMath")
+    both.operation = "MULTIPLY"
+    nt.links.new(at.outputs["Fac"], both.inputs[0])
+    nt.links.new(on.outputs[0], both.inputs[1])
     mix = nt.nodes.new("ShaderNodeMixShader")
-    nt.links.new(at.outputs["Fac"], mix.inputs[0])
+    nt.links.new(both.outputs[0], mix.inputs[0])
     nt.links.new(g.outputs[0], mix.inputs[1])
     nt.links.new(tr.outputs[0], mix.inputs[2])
     nt.links.new(mix.outputs[0], out.inputs["Surface"])
@@ -221,6 +246,11 @@ def _wet_glass(bpy, name: str, wet, liquid_ior: float):
     w.operation = "MULTIPLY"
     nt.links.new(step.outputs[0], w.inputs[0])
     nt.links.new(inner.outputs["Fac"], w.inputs[1])
+    w2 = nt.nodes.new("ShaderNodeMath")
+    w2.operation = "MULTIPLY"
+    nt.links.new(w.outputs[0], w2.inputs[0])
+    nt.links.new(_contact_switch(nt).outputs[0], w2.inputs[1])
+    w = w2
     ior = nt.nodes.new("ShaderNodeMath")
     ior.operation = "MULTIPLY_ADD"
     ior.inputs[1].default_value = IOR_GLASS / liquid_ior - IOR_GLASS
@@ -339,8 +369,10 @@ def _points(bpy, name: str, x: np.ndarray, r: np.ndarray, material):
 # 2001, Appl. Opt. 40, 4210). Rendered as isotropic scattering with sigma_t = 1 / l*.
 FOAM_LSTAR_PER_D = 3.5
 # A foam's bubbles as the volume's spheres: grown by this factor so that packed spheres (the
-# simulation keeps them just touching) fill the space between them, as the films do.
-FOAM_FILL = 1.3
+# simulation keeps them just touching) fill the space between them, as the films and Plateau
+# borders do. The largest hole of a dense packing of spheres of radius r, the octahedral one,
+# lies sqrt(2) r from its neighbours' centres.
+FOAM_FILL = 1.45
 # Levels of the foam's local mean diameter, 15 % apart (``foam_levels``).
 FOAM_LEVEL_STEP = 1.15
 
@@ -407,10 +439,12 @@ def head_boundary(x: np.ndarray, r: np.ndarray, others: np.ndarray | None = None
 
 def _foam_volume(bpy, name: str, x: np.ndarray, r: np.ndarray, look, voxel: float):
     """The head as a scattering medium, an object per level of the foam's local mean diameter
-    (``foam_levels``): the union of its bubbles, grown by FOAM_FILL, as a grid (geometry
-    nodes' Points to Volume), filled with a homogeneous medium of sigma_t = 1 / l*(d) and the
-    albedo of the look's foam colour (``foam_albedo``). A constant density inside the grid's
-    voxels renders about 3x faster than one read from the grid (docs/design/rendering.md)."""
+    (``foam_levels``): the union of its bubbles, grown by FOAM_FILL, made a closed surface by
+    geometry nodes (Points to Volume, then Volume to Mesh), holding a homogeneous medium of
+    sigma_t = 1 / l*(d) and the albedo of the look's foam colour (``foam_albedo``); the surface
+    itself bends no ray. Cycles samples a homogeneous medium in a mesh in closed form: the same
+    medium read from the grid (a density attribute) took 29 s a 320-px composite instead of
+    3.7 s (docs/design/rendering.md)."""
     albedo = foam_albedo(look.foam)
     obs = []
     for i, (d, idx) in enumerate(foam_levels(x, r)):
@@ -419,10 +453,10 @@ def _foam_volume(bpy, name: str, x: np.ndarray, r: np.ndarray, look, voxel: floa
         sc = nt.nodes.new("ShaderNodeVolumeScatter")
         sc.inputs["Color"].default_value = (*map(float, albedo), 1.0)
         sc.inputs["Anisotropy"].default_value = 0.0
-        sc.inputs["Density"].default_value = sigma
         ab = nt.nodes.new("ShaderNodeVolumeAbsorption")
         # Cycles: sigma_a = density (1 - colour).
         ab.inputs["Color"].default_value = (*map(float, albedo), 1.0)
+        sc.inputs["Density"].default_value = sigma
         ab.inputs["Density"].default_value = sigma
         add = nt.nodes.new("ShaderNodeAddShader")
         nt.links.new(sc.outputs[0], add.inputs[0])
@@ -455,7 +489,10 @@ def _foam_volume(bpy, name: str, x: np.ndarray, r: np.ndarray, look, voxel: floa
         tree.links.new(na.outputs["Attribute"], m2p.inputs["Radius"])
         tree.links.new(m2p.outputs["Points"], p2v.inputs["Points"])
         tree.links.new(na.outputs["Attribute"], p2v.inputs["Radius"])
-        tree.links.new(p2v.outputs["Volume"], sm.inputs["Geometry"])
+        v2m = tree.nodes.new("GeometryNodeVolumeToMesh")
+        v2m.inputs["Threshold"].default_value = 0.5
+        tree.links.new(p2v.outputs["Volume"], v2m.inputs["Volume"])
+        tree.links.new(v2m.outputs["Mesh"], sm.inputs["Geometry"])
         tree.links.new(sm.outputs["Geometry"], go.inputs[0])
         mod = ob.modifiers.new("volume", "NODES")
         mod.node_group = tree
@@ -626,6 +663,8 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
         for g, obs in groups.items():
             for ob in obs:
                 _show(ob, g in want)
+        # Liquid and glass share their interface only where both are in the picture.
+        _set_contact(bpy.data.materials, {"liquid", "glass"} <= want)
         # Layers: the world lights them but is not seen (a transparent background).
         sc.render.film_transparent = layer != "composite"
         path = Path(path)
@@ -635,12 +674,16 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
         # written is left).
         tmp = Path(scratch) / f"cycles_{layer}.png"
         sc.render.filepath = str(tmp)
+        t0 = time.perf_counter()
         with _quiet() as log:
             try:
                 bpy.ops.render.render(write_still=True)
                 err = None
             except RuntimeError as e:
                 err = e
+        LAYER_SECONDS[layer] = time.perf_counter() - t0
+        if os.environ.get("FROTH_CYCLES_LOG"):
+            Path(os.environ["FROTH_CYCLES_LOG"]).open("a").write(log.text)
         if err is not None:
             raise RenderError(f"Cycles could not render {path}: {err} ({log.tail()})") from None
         data = _whole_png(tmp, size)
