@@ -31,7 +31,7 @@ from froth.render import IOR_GAS, IOR_GLASS, Camera, FrameData, Look, RenderErro
 from froth.surface import read_mesh_ply
 
 _BPY = None
-# The seconds Cycles took for each layer of the last frame (``froth.render_bench`` reads them).
+# The seconds Cycles took for each layer of the last frame, for profiling a render.
 LAYER_SECONDS: dict[str, float] = {}
 
 
@@ -333,8 +333,10 @@ def _foam(bpy, name: str, color, dry: bool):
     return m
 
 
-def _points(bpy, name: str, x: np.ndarray, r: np.ndarray, material):
-    """Spheres at `x` of radii `r`: a vertex each, turned into Cycles points by geometry nodes."""
+def _points(bpy, name: str, x: np.ndarray, r: np.ndarray, material, voxel: float | None = None):
+    """Spheres at `x` of radii `r`: a vertex each, turned into Cycles points by geometry nodes;
+    with `voxel`, their union instead, as a closed surface (Points to Volume at that voxel size,
+    then Volume to Mesh), the boundary of a medium."""
     me = bpy.data.meshes.new(name)
     me.vertices.add(len(x))
     me.vertices.foreach_set("co", np.asarray(x, np.float32).ravel())
@@ -356,7 +358,19 @@ def _points(bpy, name: str, x: np.ndarray, r: np.ndarray, material):
     sm.inputs["Material"].default_value = material
     tree.links.new(gi.outputs[0], m2p.inputs["Mesh"])
     tree.links.new(na.outputs["Attribute"], m2p.inputs["Radius"])
-    tree.links.new(m2p.outputs["Points"], sm.inputs["Geometry"])
+    geometry = m2p.outputs["Points"]
+    if voxel is not None:
+        p2v = tree.nodes.new("GeometryNodePointsToVolume")
+        p2v.inputs["Density"].default_value = 1.0
+        p2v.inputs["Resolution Mode"].default_value = "Size"
+        p2v.inputs["Voxel Size"].default_value = float(voxel)
+        tree.links.new(geometry, p2v.inputs["Points"])
+        tree.links.new(na.outputs["Attribute"], p2v.inputs["Radius"])
+        v2m = tree.nodes.new("GeometryNodeVolumeToMesh")
+        v2m.inputs["Threshold"].default_value = 0.5
+        tree.links.new(p2v.outputs["Volume"], v2m.inputs["Volume"])
+        geometry = v2m.outputs["Mesh"]
+    tree.links.new(geometry, sm.inputs["Geometry"])
     tree.links.new(sm.outputs["Geometry"], go.inputs[0])
     mod = ob.modifiers.new("points", "NODES")
     mod.node_group = tree
@@ -444,7 +458,7 @@ def _foam_volume(bpy, name: str, x: np.ndarray, r: np.ndarray, look, voxel: floa
     sigma_t = 1 / l*(d) and the albedo of the look's foam colour (``foam_albedo``); the surface
     itself bends no ray. Cycles samples a homogeneous medium in a mesh in closed form: the same
     medium read from the grid (a density attribute) took 29 s a 320-px composite instead of
-    3.7 s (docs/design/rendering.md)."""
+    3.1 s (docs/design/rendering.md, "The head as foam")."""
     albedo = foam_albedo(look.foam)
     obs = []
     for i, (d, idx) in enumerate(foam_levels(x, r)):
@@ -462,41 +476,7 @@ def _foam_volume(bpy, name: str, x: np.ndarray, r: np.ndarray, look, voxel: floa
         nt.links.new(sc.outputs[0], add.inputs[0])
         nt.links.new(ab.outputs[0], add.inputs[1])
         nt.links.new(add.outputs[0], out.inputs["Volume"])
-        me = bpy.data.meshes.new(f"{name}{i}")
-        me.vertices.add(len(idx))
-        me.vertices.foreach_set("co", np.asarray(x[idx], np.float32).ravel())
-        a = me.attributes.new("radius", "FLOAT", "POINT")
-        a.data.foreach_set("value", np.asarray(FOAM_FILL * r[idx], np.float32))
-        me.update()
-        ob = bpy.data.objects.new(f"{name}{i}", me)
-        bpy.context.scene.collection.objects.link(ob)
-        tree = bpy.data.node_groups.new(f"{name}{i}_nodes", "GeometryNodeTree")
-        tree.interface.new_socket("Geometry", in_out="INPUT", socket_type="NodeSocketGeometry")
-        tree.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
-        gi = tree.nodes.new("NodeGroupInput")
-        go = tree.nodes.new("NodeGroupOutput")
-        m2p = tree.nodes.new("GeometryNodeMeshToPoints")
-        na = tree.nodes.new("GeometryNodeInputNamedAttribute")
-        na.data_type = "FLOAT"
-        na.inputs["Name"].default_value = "radius"
-        p2v = tree.nodes.new("GeometryNodePointsToVolume")
-        p2v.inputs["Density"].default_value = 1.0
-        p2v.inputs["Resolution Mode"].default_value = "Size"
-        p2v.inputs["Voxel Size"].default_value = float(voxel)
-        sm = tree.nodes.new("GeometryNodeSetMaterial")
-        sm.inputs["Material"].default_value = m
-        tree.links.new(gi.outputs[0], m2p.inputs["Mesh"])
-        tree.links.new(na.outputs["Attribute"], m2p.inputs["Radius"])
-        tree.links.new(m2p.outputs["Points"], p2v.inputs["Points"])
-        tree.links.new(na.outputs["Attribute"], p2v.inputs["Radius"])
-        v2m = tree.nodes.new("GeometryNodeVolumeToMesh")
-        v2m.inputs["Threshold"].default_value = 0.5
-        tree.links.new(p2v.outputs["Volume"], v2m.inputs["Volume"])
-        tree.links.new(v2m.outputs["Mesh"], sm.inputs["Geometry"])
-        tree.links.new(sm.outputs["Geometry"], go.inputs[0])
-        mod = ob.modifiers.new("volume", "NODES")
-        mod.node_group = tree
-        obs.append(ob)
+        obs.append(_points(bpy, f"{name}{i}", x[idx], FOAM_FILL * r[idx], m, voxel))
     return obs
 
 
@@ -550,10 +530,9 @@ def _settings(bpy, size, spp: int, max_depth: int, seed: int, denoise: bool, acc
     cy.seed = int(seed)
     cy.max_bounces = cy.transmission_bounces = cy.transparent_max_bounces = int(max_depth)
     cy.glossy_bounces = cy.diffuse_bounces = min(int(max_depth), 8)
-    # The head is a deep scattering medium (an optical depth of 5-10): light leaves it after
-    # tens of scatterings, so the volume's bounces are not cut short.
-    cy.volume_bounces = 64
-    cy.volume_step_rate = 1.0
+    # The head is a deep scattering medium (optical depths of 3-10): its brightness stops
+    # changing from 8 scatterings on (measured: 134.0 of 255 at 8, 16 and 32).
+    cy.volume_bounces = 16
     cy.use_auto_tile = False
     # One light (the world): the light tree only costs time here (10 % measured).
     cy.use_light_tree = False
@@ -562,8 +541,9 @@ def _settings(bpy, size, spp: int, max_depth: int, seed: int, denoise: bool, acc
     if denoise:
         cy.denoiser = "OPENIMAGEDENOISE"
         cy.denoising_input_passes = "RGB_ALBEDO_NORMAL"
-        # ACCURATE denoises the albedo and normal passes before they guide the image: 0.6-0.7 s
-        # more a 320-px layer for 3 % less error (docs/design/rendering.md); previews use FAST.
+        # ACCURATE denoises the albedo and normal passes before they guide the image: 2-7 %
+        # less error for 0.6-0.7 s more a 320-px layer, 7 s more a 960-px composite, which a
+        # final frame's 30 s cannot afford (docs/design/rendering.md); froth renders use FAST.
         cy.denoising_prefilter = "ACCURATE" if accurate else "FAST"
     sc.render.resolution_x, sc.render.resolution_y = int(size[0]), int(size[1])
     return sc
@@ -589,7 +569,7 @@ def _clear(bpy) -> None:
 
 
 def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: tuple[int, int], spp: int,
-                 max_depth: int, scratch: Path, seed: int = 0, denoise: bool = False, accurate: bool = True) -> None:
+                 max_depth: int, scratch: Path, seed: int = 0, denoise: bool = False, accurate: bool = False) -> None:
     """The layers of one frame (`paths`: layer -> PNG path) from one Blender scene: every object
     is built once and each layer renders the ones it shows. Each PNG (RGBA, sRGB) is written
     to a temporary name and renamed; `scratch` is a folder for Blender's own files."""
@@ -682,8 +662,6 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
             except RuntimeError as e:
                 err = e
         LAYER_SECONDS[layer] = time.perf_counter() - t0
-        if os.environ.get("FROTH_CYCLES_LOG"):
-            Path(os.environ["FROTH_CYCLES_LOG"]).open("a").write(log.text)
         if err is not None:
             raise RenderError(f"Cycles could not render {path}: {err} ({log.tail()})") from None
         data = _whole_png(tmp, size)

@@ -93,7 +93,7 @@ FINAL = Quality(long_edge=960, spp=128, max_depth=32)
 PREVIEW = Quality(long_edge=320, spp=12, max_depth=16)
 # Cycles denoises (Open Image Denoise with albedo and normal passes), so it needs far fewer
 # samples for the same error (docs/design/rendering.md, "Choosing the renderer").
-CYCLES_FINAL = Quality(long_edge=960, spp=16, max_depth=32)
+CYCLES_FINAL = Quality(long_edge=960, spp=8, max_depth=32)
 CYCLES_PREVIEW = Quality(long_edge=320, spp=8, max_depth=16)
 RENDERERS = ("cycles", "mitsuba")
 
@@ -550,7 +550,7 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
                 if bar is not None:
                     bar.set_postfix_str(f"t {k / fps:.3f} s, frame {k}, {len(data.bubble_x)} bubbles")
                 cycles.render_frame(data, LOOKS[look], cam, paths, settings.size, settings.spp, q.max_depth, Path(td), seed=k,
-                                    denoise=denoise, accurate=not preview)
+                                    denoise=denoise, accurate=False)
                 written += list(paths.values())
             else:
                 for l, p in paths.items():
