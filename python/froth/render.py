@@ -419,8 +419,12 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
         floor = min(floor, float(v[:, 2].min()))
     if not math.isfinite(floor):
         floor = 0.0
+    # Inside or outside against the surface as splashsurf made it: a bubble at the glass, its
+    # centre closer to the wall than the pulled-back surface, is in the beer (where that surface
+    # touches the glass, the render shows one interface, froth.contact).
+    inside = points_inside(mi, run_dir / f"surface_{k:05d}.ply" if has_liquid else None, bx)
     surface = surface if has_liquid else None
-    return FrameData(surface, bx, br, bd, points_inside(mi, surface, bx), solids, floor, wall if has_liquid else None, wet)
+    return FrameData(surface, bx, br, bd, inside, solids, floor, wall if has_liquid else None, wet)
 
 
 @dataclass
