@@ -428,12 +428,15 @@ def foam_levels(x: np.ndarray, r: np.ndarray, step: float = FOAM_LEVEL_STEP) -> 
 def head_boundary(x: np.ndarray, r: np.ndarray, others: np.ndarray | None = None) -> np.ndarray:
     """Which of the foam's bubbles (`x`, `r`) lie at its boundary: its top, its underside and
     against the glass, where a viewer sees single bubbles. A bubble is at the boundary when, in
-    any of 14 directions (the axes and the cube's diagonals), the cell a bubble's spacing beyond
-    it holds no other foam bubble (nor one of `others`, the foam spheres outside the volume)."""
+    any of 14 directions (the axes and the cube's diagonals), the cell just beyond it holds no
+    other foam bubble (nor one of `others`, the foam spheres outside the volume)."""
     if len(x) == 0:
         return np.zeros(0, bool)
     pts = x if others is None or len(others) == 0 else np.vstack([x, others])
-    cell = 2.2 * float(np.median(r))
+    # Three median radii: a simulated head holds liquid between its bubbles, and a cell of 2.2
+    # radii found holes inside it (70 % of the ale preview's head at 3 s marked boundary,
+    # against 37 % within 2.5 radii of its top, underside or the glass; 3 radii: 34 %).
+    cell = 3.0 * float(np.median(r))
     lo = pts.min(0) - 4 * cell
     key = lambda p: np.floor((p - lo) / cell).astype(np.int64)
     k = key(pts)

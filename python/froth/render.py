@@ -9,18 +9,21 @@ PNG with an alpha channel:
 - ``liquid``: the liquid's surface (``surface_NNNNN.ply``, reconstructed by splashsurf; made on
   the fly when missing) as a dielectric holding an absorbing medium: amber and clear for ale,
   near black for stout;
-- ``bubbles``: every bubble as a sphere of its radius. A bubble inside the liquid is gas in
-  liquid: an index-matched interface (gas inside, liquid outside, the liquid's absorbing medium
-  around it), not an opaque ball. A bubble outside the liquid is foam: a thin liquid film,
-  white (cream for stout) and slightly translucent, more opaque when the simulation marks it
-  dry. Inside or outside is decided against the rendered liquid surface itself (a ray's
-  crossings), so a bubble is never drawn as gas where the picture shows air or as foam where it
-  shows liquid;
+- ``bubbles``: the bubbles in the liquid, each a sphere of its radius: gas in liquid, an
+  index-matched interface (gas inside, liquid outside, the liquid's absorbing medium around
+  it), not an opaque ball. Inside or outside is decided against the liquid's surface itself (a
+  ray's crossings), so a bubble is never drawn as gas where the picture shows air or as foam
+  where it shows liquid;
+- ``foam``: the bubbles outside the liquid. Mitsuba draws each as a thin liquid film, white
+  (cream for stout) and slightly translucent, more opaque when the simulation marks it dry;
+  Cycles draws the head's dry bubbles as one scattering medium, with such films only at its
+  boundary and for the wet ones (``froth.cycles``);
 - ``glass``: the solids: glasses and tanks as dielectric shells (index 1.5) from the same
   profile and walls the simulation uses, other bodies as grey plastic, at their pose at the
   frame's time;
 - ``composite``: all of them in one scene, with the floor: light refracts through the glass
-  into the liquid and around the bubbles, which compositing flat layers cannot do.
+  into the liquid and around the bubbles, which compositing flat layers cannot do; in Cycles
+  the liquid and a glass share one interface where they touch (``froth.contact``).
 
 The light is an environment map (a studio: a soft box above, two strip lights behind to
 either side, a dim floor-coloured lower half) plus the floor in the composite. Layers are
