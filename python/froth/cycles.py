@@ -21,7 +21,6 @@ import math
 import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -31,8 +30,6 @@ from froth.render import IOR_GAS, IOR_GLASS, Camera, FrameData, Look, RenderErro
 from froth.surface import read_mesh_ply
 
 _BPY = None
-# The seconds Cycles took for each layer of the last frame, for profiling a render.
-LAYER_SECONDS: dict[str, float] = {}
 
 
 class _Held:
@@ -657,14 +654,12 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
         # written is left).
         tmp = Path(scratch) / f"cycles_{layer}.png"
         sc.render.filepath = str(tmp)
-        t0 = time.perf_counter()
         with _quiet() as log:
             try:
                 bpy.ops.render.render(write_still=True)
                 err = None
             except RuntimeError as e:
                 err = e
-        LAYER_SECONDS[layer] = time.perf_counter() - t0
         if err is not None:
             raise RenderError(f"Cycles could not render {path}: {err} ({log.tail()})") from None
         data = _whole_png(tmp, size)

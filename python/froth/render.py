@@ -427,7 +427,7 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
     # touches the glass, the render shows one interface, froth.contact).
     inside = points_inside(mi, run_dir / f"surface_{k:05d}.ply" if has_liquid else None, bx)
     surface = surface if has_liquid else None
-    return FrameData(surface, bx, br, bd, inside, solids, floor, wall if has_liquid else None, wet)
+    return FrameData(surface, bx, br, bd, inside, solids, floor, wall, wet)
 
 
 @dataclass
