@@ -161,7 +161,7 @@ def test_a_rendered_head_is_continuous(frame):
     f = holes(render(frame, "ale", layers, "head", size=size))
     old = holes(mitsuba_render(frame, "ale", layers, size=size))
     print(f"holes in the head: {f:.3f} as foam (Cycles), {old:.3f} as beads (Mitsuba)")
-    assert f < 0.02 < 0.04 < old, (f, old)
+    assert f < 0.02 and old > 0.04, (f, old)
 
 
 def test_stout_head_is_cream_and_ale_head_white(frame):
