@@ -204,3 +204,56 @@ def test_no_air_film_between_beer_and_glass(frame):
     two = band(render(frame, "ale", ("composite", "glass"), "two", size=(224, 320), wet={}, wall_faces=None))
     print(f"grey band between the glass's edge and the beer: {one:.0f} px with one interface, {two:.0f} px with an air film")
     assert one <= 6 and two >= 2 * one, (one, two)
+
+
+def test_a_frame_renders_the_same_whatever_was_rendered_before(frame):
+    """Cycles keeps its synced scene between the layers of a frame (persistent data), and a new
+    frame must not inherit the last one's: kept across frames, it rendered 35-40 % of the ale
+    preview's composites otherwise than the same frame rendered alone. Twelve frames, each with
+    its own beer level (so its own wet glass), bubbles in the beer and head, rendered in a row,
+    then each again after Cycles' session was freed: the same pixels."""
+    import dataclasses
+
+    from PIL import Image
+
+    from froth import contact
+
+    d, data, side, _ = frame
+    scene = _froth.load_scene(str(d / "tiny.toml"))
+    glass = scene.solid_meshes(0.0, 160)[0][2]
+    solid_set = scene.solids()
+    frames = []
+    for i in range(12):
+        rng = np.random.default_rng(10 + i)
+        level = LEVEL - 0.012 + 0.002 * i
+        v, t, nn = cylinder(INNER + 2e-4, BASE - 2e-4, level)
+        pb = solid_set.push_out(v, 0.0, contact.WALL_BAND)
+        band = contact.wall_band(v, pb)
+        dirs = pb[band] - v[band]
+        dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+        surface = d / f"history_surface{i}.ply"
+        surface.write_bytes(mesh_ply_bytes(solid_set.push_out(v, 0.0, R.WALL_GAP), t, nn))
+        n = 100 + 80 * i
+        a, q = rng.uniform(0, 2 * math.pi, n), (INNER - 2e-3) * np.sqrt(rng.uniform(size=n))
+        gas = np.column_stack([q * np.cos(a), q * np.sin(a), rng.uniform(BASE + 2e-3, level - 2e-3, n)])
+        hx, hr = head_bubbles(seed=20 + i, r=1.6e-3, fraction=0.3)
+        hx[:, 2] += level - LEVEL
+        x = np.vstack([gas, hx])
+        r = np.concatenate([rng.uniform(4e-4, 9e-4, n), hr])
+        inside = np.arange(len(x)) < n
+        frames.append(dataclasses.replace(data, surface=surface, bubble_x=x, bubble_r=r, bubble_dry=~inside,
+                                          bubble_inside=inside, wall_faces=contact.wall_faces(t, band),
+                                          wet={0: contact.wet_map(pb[band], dirs, glass)}))
+
+    def one(data, name, fresh):
+        bpy = cycles._bpy()
+        if fresh and bpy.context.scene.world is not None:
+            bpy.context.scene.render.use_persistent_data = False
+        p = d / f"history_{name}.png"
+        cycles.render_frame(data, R.LOOKS["ale"], side, {"composite": p}, (56, 80), 1, 16, d, seed=5, denoise=False)
+        return np.asarray(Image.open(p), int)
+
+    in_a_row = [one(f, f"row{i}", False) for i, f in enumerate(frames)]
+    alone = [one(f, f"alone{i}", True) for i, f in enumerate(frames)]
+    differ = [i for i in range(len(frames)) if not np.array_equal(in_a_row[i], alone[i])]
+    assert not differ, f"frames {differ} rendered otherwise after the frames before them"

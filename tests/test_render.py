@@ -360,12 +360,13 @@ def test_solids_are_posed_at_the_asked_time():
 
 
 def test_denoising_brings_a_preview_closer_to_the_converged_frame(rendered):
-    """Cycles' composite at 4 samples, raw and denoised (Open Image Denoise with albedo and
-    normal passes), against the same frame at 512 samples: the denoised error is under a third
-    of the raw one (measured here: 0.0037 against 0.0286, 7.7x)."""
+    """Cycles' preview composite (its default samples, froth.render.CYCLES_PREVIEW), raw and
+    denoised (Open Image Denoise with albedo and normal passes), against the same frame at 512
+    samples: the denoised error is under a third of the raw one (measured here at 2 samples:
+    0.0620 against 0.0078, 8x)."""
     out, _ = rendered
     errs = {}
-    for tag, extra in (("ref", ("--spp", "512", "--no-denoise")), ("raw", ("--spp", "4", "--no-denoise")), ("dn", ("--spp", "4", "--denoise"))):
+    for tag, extra in (("ref", ("--spp", "512", "--no-denoise")), ("raw", ("--no-denoise",)), ("dn", ("--denoise",))):
         rc, _, err = froth_cmd("render", out, "--preview", "--size", "64x64", "--frames", "2", "--layers", "composite",
                                "--quiet", "--out", out / f"dn_{tag}", *extra)
         assert rc == 0, err
@@ -373,7 +374,7 @@ def test_denoising_brings_a_preview_closer_to_the_converged_frame(rendered):
     from froth.render_bench import rel_mse  # the measure docs/design/rendering.md quotes
 
     raw, dn = rel_mse(errs["raw"], errs["ref"]), rel_mse(errs["dn"], errs["ref"])
-    print(f"relative MSE at 4 spp: raw {raw:.4f}, denoised {dn:.4f}")
+    print(f"relative MSE at the preview's samples: raw {raw:.4f}, denoised {dn:.4f}")
     assert dn < raw / 3, (raw, dn)
 
 

@@ -514,6 +514,11 @@ def _settings(bpy, size, spp: int, max_depth: int, seed: int, denoise: bool, acc
         env.image = _world_image(bpy)
         wn.links.new(env.outputs["Color"], wn.nodes["Background"].inputs["Color"])
         sc.world = world
+        # The world's importance map at 256 x 128 instead of Cycles' automatic 1,024: the studio
+        # is smooth, the map only guides where samples go (2 samples: 0.0079 against 0.0078
+        # samples), and each frame's fresh render session builds it again (1.1 s at 1,024).
+        world.cycles.sampling_method = "MANUAL"
+        world.cycles.sample_map_resolution = 256
         sc.render.engine = "CYCLES"
         sc.render.image_settings.file_format = "PNG"
         sc.render.image_settings.color_mode = "RGBA"
@@ -576,6 +581,13 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
     bpy = _bpy()
     with _quiet():  # Cycles says on its first use that it found no CUDA library
         sc = _settings(bpy, size, spp, max_depth, seed, denoise, accurate)
+        # Each frame starts a fresh render session (switching persistent data off frees it); the
+        # frame's layers then share one. Kept across frames, it took a new frame's wet map for
+        # the last frame's when the new image was allocated where the old one had been (it
+        # knows an image by its address), and rendered 35-40 % of the ale preview's
+        # composites with an earlier frame's contact line (tests/test_look.py).
+        sc.render.use_persistent_data = False
+        sc.render.use_persistent_data = True
     _clear(bpy)
     _camera(bpy, cam)
     groups: dict[str, list] = {"liquid": [], "bubbles": [], "foam": [], "glass": [], "floor": []}

@@ -41,6 +41,7 @@ import math
 import os
 import sys
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -97,7 +98,10 @@ PREVIEW = Quality(long_edge=320, spp=12, max_depth=16)
 # Cycles denoises (Open Image Denoise with albedo and normal passes), so it needs far fewer
 # samples for the same error (docs/design/rendering.md, "Choosing the renderer").
 CYCLES_FINAL = Quality(long_edge=960, spp=8, max_depth=32)
-CYCLES_PREVIEW = Quality(long_edge=320, spp=8, max_depth=16)
+# A preview at 2 samples, denoised, is 18x closer to the converged frame than raw and 4x closer
+# than Mitsuba's 12-sample preview (relative MSE 0.0078 against 0.14 and 0.030; 8 denoised
+# samples: 0.0057), at a third of the 8-sample frame's time.
+CYCLES_PREVIEW = Quality(long_edge=320, spp=2, max_depth=16)
 RENDERERS = ("cycles", "mitsuba")
 
 
@@ -544,14 +548,25 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
         from tqdm import tqdm
 
         bar = tqdm(total=len(todo), unit="frame", file=sys.stderr, desc=f"render {look}")
-    with tempfile.TemporaryDirectory(prefix="froth-render-") as td:
-        for k in todo:
-            paths = {l: out_dir / l / f"{k:05d}.png" for l in want_layers}
-            if not force and all(p.exists() for p in paths.values()):
-                if bar is not None:
-                    bar.update(1)
-                continue
-            data = load_frame(mi, run_dir, k, scene, k / fps, Path(td), solid_set)
+    with tempfile.TemporaryDirectory(prefix="froth-render-") as td, ThreadPoolExecutor(max_workers=1) as pool:
+        def paths_of(k):
+            return {l: out_dir / l / f"{k:05d}.png" for l in want_layers}
+
+        left = [k for k in todo if force or not all(p.exists() for p in paths_of(k).values())]
+        if bar is not None:
+            bar.update(len(todo) - len(left))
+        # With Cycles, the next frame is read while this one renders: Blender lets go of
+        # Python's lock while it renders, and reading a frame (its surface, the bubbles' inside
+        # test, the wet map) is a sixth of a preview frame's time, on one core. Mitsuba, which
+        # the reading also uses (its ray casts), renders in turn with it.
+        def load(k):
+            return load_frame(mi, run_dir, k, scene, k / fps, Path(td), solid_set)
+
+        ahead = None
+        for i, k in enumerate(left):
+            paths = paths_of(k)
+            data = ahead.result() if ahead is not None else load(k)
+            ahead = pool.submit(load, left[i + 1]) if renderer == "cycles" and i + 1 < len(left) else None
             if renderer == "cycles":
                 # One Blender scene for all of the frame's layers.
                 if bar is not None:
