@@ -101,6 +101,7 @@ BAD = [
     (["bench", "--repeats", "99999999999999999999999"], ["--repeats", "allowed 1 to 100"]),
     (["bench", "--every", "nan"], ["--every", "nan"]),
     (["bench", "--every", "inf"], ["--every", "inf"]),
+    (["bench", "--every", "1e-320"], ["--every", "1e-320"]),  # an infinite count of intervals: a traceback
     (["bench", "--until", "inf"], ["--until", "inf"]),
     (["bench", "--json", ""], ["--json", "empty"]),
     (["bench", "--scene", ""], ["--scene", "empty"]),

@@ -183,7 +183,7 @@ def options(pairs):
 
 # Names that would start real work: a shipped scene simulates at full resolution, a bare
 # `bench` benchmarks for minutes.
-SHIPPED = {"ale", "stout", "dambreak", "hydrostatic", "tank"}
+SHIPPED = {"ale", "stout", "overpour", "dambreak", "hydrostatic", "tank"}
 COMMANDS = {"run", "scenes", "surface", "plot", "render", "video", "check", "verify", "bench"}
 
 

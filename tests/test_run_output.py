@@ -58,7 +58,7 @@ def test_scenes_lists_shipped():
 
 import pytest
 
-SHIPPED = ["ale", "dambreak", "hydrostatic", "stout", "tank"]
+SHIPPED = ["ale", "dambreak", "hydrostatic", "overpour", "stout", "tank"]
 
 
 @pytest.mark.parametrize("name", SHIPPED)

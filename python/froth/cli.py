@@ -201,7 +201,10 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--scene", type=_text("a scene name or file"), help="instead: profile this scene (name or file), stage by stage, no frames written")
     b.add_argument("--preview", action="store_true", help="with --scene: the preview resolution")
     b.add_argument("--until", type=seconds, help="with --scene: simulate until this time [s]")
-    b.add_argument("--every", type=seconds, default=0.5, help="with --scene: report every this many simulated seconds")
+    # At least a microsecond: the next report time is a whole number of intervals, and an
+    # interval of 1e-320 s made that number infinite (a traceback; tests/test_cli_fuzz.py).
+    b.add_argument("--every", type=_number(1e-6, 1e6, "seconds", low_open=False), default=0.5,
+                   help="with --scene: report every this many simulated seconds (at least 1e-6)")
     b.add_argument("--bubbles", type=_bubble_sizes, help="instead: the bubble phase in a bubbly box of about N bubbles "
                    f"(comma separated, each {BUBBLE_MIN} to {BUBBLE_MAX}), beside LAMMPS on the raft's contacts")
     b.add_argument("--bubble-steps", type=_whole(1, 100000, "steps"), default=20, help="with --bubbles: timed liquid steps")
