@@ -30,6 +30,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from conftest import TINY_RUN, froth_main
+from froth.scenes_index import shipped_scenes
 
 EXAMPLES = int(os.environ.get("FROTH_FUZZ_EXAMPLES", "2000"))
 # A hang ends its example (SIGALRM), not the whole test run.
@@ -183,7 +184,7 @@ def options(pairs):
 
 # Names that would start real work: a shipped scene simulates at full resolution, a bare
 # `bench` benchmarks for minutes.
-SHIPPED = {"ale", "stout", "overpour", "dambreak", "hydrostatic", "tank"}
+SHIPPED = set(shipped_scenes())
 COMMANDS = {"run", "scenes", "surface", "plot", "render", "video", "check", "verify", "bench"}
 
 

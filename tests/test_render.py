@@ -363,7 +363,7 @@ def test_denoising_brings_a_preview_closer_to_the_converged_frame(rendered):
     """Cycles' preview composite (its default samples, froth.render.CYCLES_PREVIEW), raw and
     denoised (Open Image Denoise with albedo and normal passes), against the same frame at 512
     samples: the denoised error is under a third of the raw one (measured here at 2 samples:
-    0.0620 against 0.0078, 8x)."""
+    0.0626 against 0.0078, 8x)."""
     out, _ = rendered
     errs = {}
     for tag, extra in (("ref", ("--spp", "512", "--no-denoise")), ("raw", ("--no-denoise",)), ("dn", ("--denoise",))):

@@ -58,7 +58,9 @@ def test_scenes_lists_shipped():
 
 import pytest
 
-SHIPPED = ["ale", "dambreak", "hydrostatic", "overpour", "stout", "tank"]
+from froth.scenes_index import shipped_scenes
+
+SHIPPED = sorted(shipped_scenes())
 
 
 @pytest.mark.parametrize("name", SHIPPED)

@@ -515,8 +515,8 @@ def _settings(bpy, size, spp: int, max_depth: int, seed: int, denoise: bool, acc
         wn.links.new(env.outputs["Color"], wn.nodes["Background"].inputs["Color"])
         sc.world = world
         # The world's importance map at 256 x 128 instead of Cycles' automatic 1,024: the studio
-        # is smooth, the map only guides where samples go (2 samples: 0.0079 against 0.0078
-        # samples), and each frame's fresh render session builds it again (1.1 s at 1,024).
+        # is smooth, the map only guides where samples go (a 2-sample preview's error 0.0079
+        # against 0.0078), and each frame's fresh render session builds it again (1.1 s at 1,024).
         world.cycles.sampling_method = "MANUAL"
         world.cycles.sample_map_resolution = 256
         sc.render.engine = "CYCLES"
