@@ -185,7 +185,7 @@ def options(pairs):
 # Names that would start real work: a shipped scene simulates at full resolution, a bare
 # `bench` benchmarks for minutes.
 SHIPPED = set(shipped_scenes())
-COMMANDS = {"run", "scenes", "surface", "plot", "render", "video", "check", "verify", "bench"}
+COMMANDS = {"run", "scenes", "surface", "plot", "measure", "render", "video", "check", "verify", "bench"}
 
 
 def argv_strategy(pl):
@@ -212,6 +212,8 @@ def argv_strategy(pl):
     surface = st.tuples(run_dir, options([("--frames", frames)]), flags(["--force", "--quiet"])).map(
         lambda t: ["surface", t[0], "--quiet", *t[1], *t[2]])
     plot = st.tuples(run_dir, options([("--times", times)])).map(lambda t: ["plot", t[0], *t[1]])
+    measure = st.tuples(st.lists(run_dir, min_size=1, max_size=2), options([("--json", out)])).map(
+        lambda t: ["measure", *t[0], *t[1]])
     render = st.tuples(run_dir, options([("--look", text | st.sampled_from(["ale", "stout"])), ("--layers", text | st.just("bubbles,glass")),
                                          ("--frames", frames), ("--camera", text | st.just("default")), ("--out", out),
                                          ("--size", st.sampled_from(["16", "16x16"]) | text.filter(lambda s: not _valid_size(s))),
@@ -233,7 +235,7 @@ def argv_strategy(pl):
                             bad_bench, flags(["--no-peer", "--preview"])).map(lambda t: ["bench", *t[0], *t[2], *t[1]])
     listing = st.lists(text, max_size=2).map(lambda xs: ["scenes", *xs])
     nonsense = st.lists(text.filter(lambda s: s.strip() not in SHIPPED | COMMANDS), max_size=3)
-    return st.one_of(run, check, surface, plot, render, video, verify, st.one_of(bench_scene, bench_sizes).map(list),
+    return st.one_of(run, check, surface, plot, measure, render, video, verify, st.one_of(bench_scene, bench_sizes).map(list),
                      st.one_of(listing, nonsense).map(list))
 
 

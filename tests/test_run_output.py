@@ -78,13 +78,13 @@ def test_stout_preview_runs_and_nucleates(tmp_path):
     assert rc == 0, err
     last = list(csv.DictReader(open(out / "stats.csv")))[-1]
     assert int(last["n_nucleated"]) > 0 and float(last["gas_in_bubbles"]) > 0, last
-    # On the `stout` preset its preview's sites release bubbles of 0.4-0.5 mm (the ale's: 0.5-0.6
-    # mm), which grow from there, and the pour entrains air in bubbles of 0.6-1.2 mm.
+    # On the `stout` preset its preview's sites release bubbles of 0.5-0.65 mm (the ale's:
+    # 0.7-0.85 mm), which grow from there, and the pour entrains air in bubbles of 1.2-2.4 mm.
     from froth.frames import read_ply
 
     assert int(last["n_entrained"]) > 0, last
     frame = int(last["frame"])
     b = read_ply(out / f"bubbles_{frame:05d}.ply")
     born = b["site"] > 0
-    assert 0.4e-3 * (1 - 1e-6) <= b["radius"][born & (b["dry"] == 0)].min() < 0.5e-3
-    assert b["radius"][~born].max() > 0.6e-3
+    assert 0.5e-3 * (1 - 1e-6) <= b["radius"][born & (b["dry"] == 0)].min() < 0.65e-3
+    assert b["radius"][~born].max() > 1.2e-3

@@ -141,9 +141,15 @@ def parser() -> argparse.ArgumentParser:
     sf.add_argument("--quiet", action="store_true", help="no progress bar")
 
     pl = sub.add_parser("plot", help="draw a run's bubble counts, gas budget, head, liquid level and bubble sizes")
-    pl.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
+    pl.add_argument("run_dirs", type=path, nargs="+", metavar="run_dir", help="run directories written by `froth run`")
+    pl.add_argument("--compare", type=path, metavar="FILE", help="also one PNG of the runs side by side: head height, generation rate, "
+                    "bubbles over time")
     pl.add_argument("--times", type=_times, help=f"times [s] of the bubble-size distributions, comma separated, at most {MAX_TIMES} "
                     "(default: four over the run)")
+
+    me = sub.add_parser("measure", help="the figures docs/reproduction.md sets beside the paper's claims, for one or more runs")
+    me.add_argument("run_dirs", type=path, nargs="+", metavar="run_dir", help="run directories written by `froth run`")
+    me.add_argument("--json", type=path, help="also write the figures to this JSON file")
 
     rd = sub.add_parser("render", help="render a run's frames with Cycles (or Mitsuba 3), in layers: liquid, bubbles, foam, glass, composite")
     rd.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
@@ -319,8 +325,26 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "plot":
             from froth.plot import plot
 
-            for p in plot(args.run_dir, args.times):
-                print(p)
+            from froth.plot import compare
+
+            for d in args.run_dirs:
+                for p in plot(d, args.times):
+                    print(p)
+            if args.compare:
+                print(compare(args.run_dirs, args.compare))
+            return 0
+        if args.command == "measure":
+            from froth.reproduction import report, summary
+
+            rows = [summary(d) for d in args.run_dirs]
+            for line in report(rows):
+                print(line)
+            if args.json:
+                import json
+
+                from froth.frames import write_atomic
+
+                write_atomic(args.json, (json.dumps(rows, indent=1, allow_nan=True) + "\n").encode())
             return 0
         if args.command == "validate":
             from froth.validate import report, validate

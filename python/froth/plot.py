@@ -193,6 +193,41 @@ def plot(run_dir: str | os.PathLike, times: list[float] | None = None) -> list[P
     return written
 
 
+def compare(run_dirs: list[str | os.PathLike], path: str | os.PathLike) -> Path:
+    """One figure of several runs side by side (`froth plot A B --compare FILE`): the head's
+    height (its top less its bottom), the nucleation sites' and the pour's bubbles per second,
+    and the bubbles in the liquid and in the foam, over time, a line per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from froth.reproduction import generation, head
+
+    fig, axs = plt.subplots(1, 3, figsize=(18, 4.5), dpi=110)
+    for run in map(Path, run_dirs):
+        if not run.is_dir():
+            raise RunDirError(f"{run}: no such run directory")
+        name = os.fsencode(run.resolve().name).decode("utf-8", "replace")
+        h, g, st = head(run), generation(run), read_stats(run)
+        line = axs[0].plot(h["time"], h["height"] * 1e3, label=name)[0]
+        axs[1].step(g["time"], g["nucleated"], where="mid", color=line.get_color(), label=f"{name}: sites")
+        if np.nansum(g["entrained"]) > 0:
+            axs[1].step(g["time"], g["entrained"], where="mid", color=line.get_color(), ls=":", label=f"{name}: pour")
+        for col, ls, what in (("n_bubbles_wet", "-", "wet"), ("n_bubbles_dry", "--", "dry")):
+            if col in st:
+                axs[2].plot(st["time"], st[col], ls, color=line.get_color(), label=f"{name}: {what}")
+    for ax, title, unit in zip(axs, ("Head height", "Bubble generation rate", "Bubbles"), ("mm", "bubbles per second", "bubbles")):
+        ax.set_title(title)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(unit)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    out = save_png(fig, Path(path))
+    plt.close(fig)
+    return out
+
+
 def save_png(fig, path: Path, dpi: float | None = None) -> Path:
     """Saves `fig` as a PNG atomically (`write_atomic`): drawn in memory, then a temporary file
     in the same folder, then a rename."""

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The paper's runs at its scale (docs/reproduction.md): ale, stout, overpour and the tank,
+# each with its physical preset and with `preset=paper` (Table 1 as the paper read it); then
+# the figures set beside the paper's claims (`froth measure`), the plots (`froth plot`), the
+# renders at four times and the layers (`froth render`). Hours on 2 cores: far beyond CI.
+#
+#   bash scripts/reproduce.sh                 # everything, into out/reproduce
+#   bash scripts/reproduce.sh ale tank        # only these scenes
+#   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution (minutes)
+#
+# Each run's wall time and peak memory (GNU time) go into out/reproduce/usage.tsv. A run that
+# was finished before is kept (delete its directory to run it again).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+FROTH=.venv/bin/froth
+OUT=${OUT:-out/reproduce}
+SCENES=("$@")
+[ ${#SCENES[@]} -gt 0 ] || SCENES=(ale stout overpour tank)
+PREVIEW_ARGS=()
+[ "${PREVIEW:-0}" = 1 ] && PREVIEW_ARGS=(--preview)
+mkdir -p "$OUT"
+USAGE="$OUT/usage.tsv"
+[ -f "$USAGE" ] || printf 'run\twall_s\tpeak_rss_mb\n' > "$USAGE"
+runs=()
+for scene in "${SCENES[@]}"; do
+  for preset in physical paper; do
+    dir="$OUT/$scene-$preset"
+    runs+=("$dir")
+    if [ -f "$dir/.done" ]; then
+      echo "froth: $dir done before; kept"
+      continue
+    fi
+    sets=()
+    [ "$preset" = paper ] && sets=(--set preset=paper)
+    rm -rf "$dir"
+    /usr/bin/time -f '%e %M' -o "$OUT/.time" "$FROTH" run "$scene" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir"
+    read -r wall kb < "$OUT/.time"
+    printf '%s\t%s\t%s\n' "$dir" "$wall" "$((kb / 1024))" >> "$USAGE"
+    touch "$dir/.done"
+  done
+done
+"$FROTH" measure "${runs[@]}" --json "$OUT/measure.json" | tee "$OUT/measure.txt"
+for dir in "${runs[@]}"; do
+  "$FROTH" plot "$dir" > /dev/null
+  # Fig. 5's four times (Fig. 3's for the tank) and Fig. 4's layers at the third.
+  last=$(( $(ls "$dir"/bubbles_*.ply | wc -l) - 1 ))
+  q=$(( last / 4 ))
+  "$FROTH" render "$dir" --frames "$q,$((2 * q)),$((3 * q)),$last" --layers composite --quiet
+  "$FROTH" render "$dir" --frames "$((2 * q))" --layers liquid,bubbles,foam,glass --quiet
+done
+# Head height and generation rate over time, ale against stout, for each preset.
+for preset in physical paper; do
+  if [ -d "$OUT/ale-$preset" ] && [ -d "$OUT/stout-$preset" ]; then
+    "$FROTH" plot "$OUT/ale-$preset" "$OUT/stout-$preset" --compare "$OUT/ale-stout-$preset.png" > /dev/null
+  fi
+done
+echo "froth: the runs, figures ($OUT/measure.txt, measure.json), plots and renders are in $OUT; usage in $USAGE"

@@ -1,0 +1,104 @@
+"""The paper's runs at preview resolution, checked for its qualitative claims with numbers
+(docs/reproduction.md; the figures come from `froth.reproduction`, as `froth measure` prints
+them). Each shipped preview runs once for the module (about a minute each here)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import froth_cmd
+from froth import reproduction as R
+
+
+@pytest.fixture(scope="module")
+def previews(tmp_path_factory):
+    root = tmp_path_factory.mktemp("previews")
+    runs = {}
+
+    def get(name):
+        if name not in runs:
+            out = root / name
+            rc, _, err = froth_cmd("run", name, "--preview", "--quiet", "--out", out, timeout=900)
+            assert rc == 0, err
+            runs[name] = out
+        return runs[name]
+
+    return get
+
+
+def test_the_ale_nucleates_on_the_glass(previews):
+    # Section 3.1: bubbles are born at sites on the solids. Every bubble a site released in the
+    # last 5 ms sits on the glass: its centre one radius from the wall (it touches it), give or
+    # take what it moved since (a rising bubble: about 1 mm in 5 ms at most).
+    w = R.wall_nucleation(previews("ale"))
+    assert w["count"] >= 100, w
+    assert abs(w["median"] - w["radius"]) < 0.5e-3, w
+    assert w["p90"] < w["radius"] + 1.0e-3, w
+
+
+def test_the_ale_makes_bubbles_slower_after_the_pour(previews):
+    # Section 3.2: "as the dissolved gas is used, the bubble generation rate slows". While the
+    # pour runs, fresh beer keeps the wall layer supersaturated; after it the rate falls and
+    # goes on falling. Measured at preview: 1,705 1/s during, 603 after (688, then 518).
+    g = R.generation(previews("ale"))
+    assert g["rate_during"] > 0
+    assert g["rate_after"] < 0.6 * g["rate_during"], g
+    assert g["after_last"] < 0.9 * g["after_first"], g
+    # The pour's air stops with the pour.
+    after = g["time"] > R.pour_window(previews("ale"))[1] + 0.1
+    assert np.all(g["entrained"][after] == 0)
+
+
+def test_the_ale_clears_from_the_bottom(previews):
+    # Section 4: after the pour "most bubbles have now joined the head of the beer with a
+    # dilute band of slower fine bubbles still rising in the upper third".
+    c = R.clearing(previews("ale"))
+    assert c["upper"] > 5 * c["lower"], c
+    assert c["upper"] > 2 * c["middle"], c
+
+
+def test_a_head_forms_and_the_stouts_reaches_the_lip(previews):
+    # Section 4: the stout's pour "is continued for longer so that the glass fills completely
+    # and a thicker head is formed all the way to the lip". Both heads are over 2 cm; the
+    # ale's top stays a centimetre below the rim, the stout's reaches it. (Thicker: not yet at
+    # 3.5 s, where both hold the pour's air; docs/reproduction.md, "Where froth differs".)
+    ale, stout = R.head(previews("ale")), R.head(previews("stout"))
+    rim, _ = R.glass_rim(previews("ale"))
+    assert ale["height"][-1] > 0.02, ale["height"][-1]
+    assert stout["height"][-1] > 0.02, stout["height"][-1]
+    assert ale["top"][-1] < rim - 0.005, ale["top"][-1]
+    assert stout["top"][-1] > rim - 0.003, stout["top"][-1]
+
+
+def test_the_overpour_runs_over_the_rim(previews):
+    # Section 3.3: the head rises over the lip, breaks as it stretches over the edge and runs
+    # down the outside of the glass.
+    r = R.rim_crossing(previews("overpour"))
+    assert r["above"].max() > 500, r["above"].max()
+    assert r["outside"].max() > 500, r["outside"].max()
+    assert r["first_over"] < 3.0, r["first_over"]
+    assert np.nanmax(r["top"]) > r["rim"] + 0.01
+    # Part of it stays on the glass's outside to the end, clinging to it (within 3 mm).
+    # Measured at preview: 2,329 dry bubbles outside at most, 135 at 4 s of 1,175 dry.
+    assert r["clinging"][-1] > 0.04 * r["dry"][-1], (r["clinging"][-1], r["dry"][-1])
+
+
+def test_the_tank_traps_a_cloud_under_the_object(previews):
+    # Fig. 3: the dense cloud trapped under the moving square: more bubbles in the band below
+    # it than in the same band beside it, once the plume has reached it.
+    c = R.cloud_under(previews("tank"), "square")
+    late = c["time"] >= 0.5
+    ratio = c["ratio"][late]
+    assert np.all(np.isfinite(ratio))
+    assert np.median(ratio) > 1.5, ratio
+    assert math.isfinite(c["under"][late].mean())
+
+
+def test_the_tanks_foam_thickens(previews):
+    # Fig. 3 (c), (d): "the continuous supply of bubbles from the bottom leads to a steady
+    # increase in the thickness of the foam". Measured at preview: 3.0, 43, 84 mL at 1, 1.5, 2 s.
+    h = R.head(previews("tank"))
+    at = {t: h["volume"][int(np.argmin(np.abs(h["time"] - t)))] for t in (1.0, 1.5, 2.0)}
+    assert at[1.5] > 2 * at[1.0] > 0, at
+    assert at[2.0] > 1.3 * at[1.5], at
