@@ -6,19 +6,22 @@
 #
 #   bash scripts/reproduce.sh                 # everything, into out/reproduce
 #   bash scripts/reproduce.sh ale tank        # only these scenes
-#   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution (minutes)
+#   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution, into out/reproduce-preview
 #
-# Each run's wall time and peak memory (GNU time) go into out/reproduce/usage.tsv. A run that
-# was finished before is kept (delete its directory to run it again).
+# Each run's wall time and peak memory (GNU time) go into OUT/usage.tsv. A run that finished
+# before is kept (delete its directory to run it again); one that was interrupted resumes from
+# its newest checkpoint (`froth run --resume`; its usage row is then the resumed part alone).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 FROTH=.venv/bin/froth
-OUT=${OUT:-out/reproduce}
+case "${PREVIEW:-0}" in
+  0) PREVIEW_ARGS=(); OUT=${OUT:-out/reproduce} ;;
+  1) PREVIEW_ARGS=(--preview); OUT=${OUT:-out/reproduce-preview} ;;
+  *) echo "froth: PREVIEW=${PREVIEW}: allowed 0 (full resolution) or 1 (previews)" >&2; exit 2 ;;
+esac
 SCENES=("$@")
 [ ${#SCENES[@]} -gt 0 ] || SCENES=(ale stout overpour tank)
-PREVIEW_ARGS=()
-[ "${PREVIEW:-0}" = 1 ] && PREVIEW_ARGS=(--preview)
 mkdir -p "$OUT"
 USAGE="$OUT/usage.tsv"
 [ -f "$USAGE" ] || printf 'run\twall_s\tpeak_rss_mb\n' > "$USAGE"
@@ -33,8 +36,13 @@ for scene in "${SCENES[@]}"; do
     fi
     sets=()
     [ "$preset" = paper ] && sets=(--set preset=paper)
-    rm -rf "$dir"
-    /usr/bin/time -f '%e %M' -o "$OUT/.time" "$FROTH" run "$scene" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir"
+    if compgen -G "$dir/checkpoints/*.ckpt" > /dev/null; then
+      echo "froth: $dir was interrupted; resuming it"
+      /usr/bin/time -f '%e %M' -o "$OUT/.time" "$FROTH" run --resume "$dir"
+    else
+      rm -rf "$dir"
+      /usr/bin/time -f '%e %M' -o "$OUT/.time" "$FROTH" run "$scene" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir"
+    fi
     read -r wall kb < "$OUT/.time"
     printf '%s\t%s\t%s\n' "$dir" "$wall" "$((kb / 1024))" >> "$USAGE"
     touch "$dir/.done"
@@ -43,7 +51,7 @@ done
 "$FROTH" measure "${runs[@]}" --json "$OUT/measure.json" | tee "$OUT/measure.txt"
 for dir in "${runs[@]}"; do
   "$FROTH" plot "$dir" > /dev/null
-  # Fig. 5's four times (Fig. 3's for the tank) and Fig. 4's layers at the third.
+  # Fig. 5's four times (Fig. 3's for the tank) and Fig. 4's layers at half the run.
   last=$(( $(ls "$dir"/bubbles_*.ply | wc -l) - 1 ))
   q=$(( last / 4 ))
   "$FROTH" render "$dir" --frames "$q,$((2 * q)),$((3 * q)),$last" --layers composite --quiet

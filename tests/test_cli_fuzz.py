@@ -212,7 +212,9 @@ def argv_strategy(pl):
     surface = st.tuples(run_dir, options([("--frames", frames)]), flags(["--force", "--quiet"])).map(
         lambda t: ["surface", t[0], "--quiet", *t[1], *t[2]])
     plot = st.tuples(run_dir, options([("--times", times)])).map(lambda t: ["plot", t[0], *t[1]])
-    measure = st.tuples(st.lists(run_dir, min_size=1, max_size=2), options([("--json", out)])).map(
+    # --json: anywhere but the tiny scene the other examples read.
+    json_out = st.sampled_from([str(p) for p in pl.outputs if p != pl.root / "tiny.toml"] + ["", "."])
+    measure = st.tuples(st.lists(run_dir, min_size=1, max_size=2), options([("--json", json_out)])).map(
         lambda t: ["measure", *t[0], *t[1]])
     render = st.tuples(run_dir, options([("--look", text | st.sampled_from(["ale", "stout"])), ("--layers", text | st.just("bubbles,glass")),
                                          ("--frames", frames), ("--camera", text | st.just("default")), ("--out", out),

@@ -2,7 +2,7 @@
 (docs/reproduction.md; the figures come from `froth.reproduction`, as `froth measure` prints
 them). Each shipped preview runs once for the module (about a minute each here)."""
 
-import math
+import json
 
 import numpy as np
 import pytest
@@ -64,11 +64,16 @@ def test_a_head_forms_and_the_stouts_reaches_the_lip(previews):
     # ale's top stays a centimetre below the rim, the stout's reaches it. (Thicker: not yet at
     # 3.5 s, where both hold the pour's air; docs/reproduction.md, "Where froth differs".)
     ale, stout = R.head(previews("ale")), R.head(previews("stout"))
-    rim, _ = R.glass_rim(previews("ale"))
+    rim_ale, _ = R.glass_rim(previews("ale"))
+    rim_stout, _ = R.glass_rim(previews("stout"))
     assert ale["height"][-1] > 0.02, ale["height"][-1]
     assert stout["height"][-1] > 0.02, stout["height"][-1]
-    assert ale["top"][-1] < rim - 0.005, ale["top"][-1]
-    assert stout["top"][-1] > rim - 0.003, stout["top"][-1]
+    assert ale["top"][-1] < rim_ale - 0.005, ale["top"][-1]
+    assert stout["top"][-1] > rim_stout - 0.003, stout["top"][-1]
+    # And more slowly (the paper: "a slower growth of the head"): its foam at 2 s, while
+    # both still pour, is less. Measured at preview: 54.2 mL against the ale's 69.1.
+    at2 = {n: h["volume"][int(np.argmin(np.abs(h["time"] - 2.0)))] for n, h in (("ale", ale), ("stout", stout))}
+    assert at2["stout"] < 0.95 * at2["ale"], at2
 
 
 def test_the_overpour_runs_over_the_rim(previews):
@@ -78,9 +83,9 @@ def test_the_overpour_runs_over_the_rim(previews):
     assert r["above"].max() > 500, r["above"].max()
     assert r["outside"].max() > 500, r["outside"].max()
     assert r["first_over"] < 3.0, r["first_over"]
-    assert np.nanmax(r["top"]) > r["rim"] + 0.01
+    assert np.nanmax(r["top"]) > r["rim"] + 0.01  # the highest dry bubble
     # Part of it stays on the glass's outside to the end, clinging to it (within 3 mm).
-    # Measured at preview: 2,329 dry bubbles outside at most, 135 at 4 s of 1,175 dry.
+    # Measured at preview: 2,329 dry bubbles outside at most; at 4 s, 125 of 1,175 cling.
     assert r["clinging"][-1] > 0.04 * r["dry"][-1], (r["clinging"][-1], r["dry"][-1])
 
 
@@ -92,7 +97,6 @@ def test_the_tank_traps_a_cloud_under_the_object(previews):
     ratio = c["ratio"][late]
     assert np.all(np.isfinite(ratio))
     assert np.median(ratio) > 1.5, ratio
-    assert math.isfinite(c["under"][late].mean())
 
 
 def test_the_tanks_foam_thickens(previews):
@@ -102,3 +106,38 @@ def test_the_tanks_foam_thickens(previews):
     at = {t: h["volume"][int(np.argmin(np.abs(h["time"] - t)))] for t in (1.0, 1.5, 2.0)}
     assert at[1.5] > 2 * at[1.0] > 0, at
     assert at[2.0] > 1.3 * at[1.5], at
+
+
+def test_froth_measure_reads_every_preview(previews, tmp_path):
+    # `froth measure` on the four previews: every figure docs/reproduction.md quotes is there,
+    # and --json writes them as valid JSON (figures not defined as null).
+    runs = [previews(n) for n in ("ale", "stout", "overpour", "tank")]
+    out = tmp_path / "m.json"
+    rc, text, err = froth_cmd("measure", *runs, "--json", out)
+    assert rc == 0, err
+    assert "Traceback" not in err and "Warning" not in err, err
+    rows = json.loads(out.read_text())
+    assert [r["run"] for r in rows] == [str(r) for r in runs]
+    ale, stout, over, tank = rows
+    for key in ("nucleation_rate_during", "nucleation_rate_after", "plume_side_ratio", "wet_upper_third",
+                "nucleation_wall_distance_p90", "head_height_at_2s", "foam_volume_at_2s"):
+        assert ale[key] is not None, key
+    assert over["foam_clinging_end"] > 0 and over["first_over_rim"] is not None
+    assert tank["cloud_under_square_ratio_median"] > 1.5
+    assert "head at the end" in text
+
+
+@pytest.mark.parametrize("scene, until", [("ale", "0.2"), ("dambreak", "0.05"), ("tank", "0.1")])
+def test_froth_measure_on_a_short_run(scene, until, tmp_path):
+    # Mid-pour (dry bubbles on the glass's floor, below the lowest liquid), a run without
+    # bubbles, and a tank before its plume reaches the object: figures or nan, never a traceback.
+    run = tmp_path / scene
+    rc, _, err = froth_cmd("run", scene, "--preview", "--until", until, "--out", run, "--quiet")
+    assert rc == 0, err
+    rc, text, err = froth_cmd("measure", run, "--json", tmp_path / "m.json")
+    assert rc == 0, err
+    assert "Traceback" not in err and "Warning" not in err, err
+    json.loads((tmp_path / "m.json").read_text())
+    rc, _, err = froth_cmd("plot", run, "--compare", tmp_path / "c.png")
+    assert rc == 0, err
+    assert (tmp_path / "c.png").stat().st_size > 1000

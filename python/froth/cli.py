@@ -334,17 +334,15 @@ def main(argv: list[str] | None = None) -> int:
                 print(compare(args.run_dirs, args.compare))
             return 0
         if args.command == "measure":
-            from froth.reproduction import report, summary
+            from froth.reproduction import report, summary, to_json
 
             rows = [summary(d) for d in args.run_dirs]
             for line in report(rows):
                 print(line)
             if args.json:
-                import json
-
                 from froth.frames import write_atomic
 
-                write_atomic(args.json, (json.dumps(rows, indent=1, allow_nan=True) + "\n").encode())
+                write_atomic(args.json, to_json(rows).encode())
             return 0
         if args.command == "validate":
             from froth.validate import report, validate

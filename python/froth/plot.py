@@ -204,16 +204,24 @@ def compare(run_dirs: list[str | os.PathLike], path: str | os.PathLike) -> Path:
 
     from froth.reproduction import generation, head
 
-    fig, axs = plt.subplots(1, 3, figsize=(18, 4.5), dpi=110)
-    for run in map(Path, run_dirs):
+    path = Path(path)
+    if path.suffix.lower() != ".png":
+        raise RunDirError(f"{path}: the comparison is written as PNG; give a name ending in .png")
+    runs = [Path(r) for r in run_dirs]
+    for run in runs:
         if not run.is_dir():
             raise RunDirError(f"{run}: no such run directory")
-        name = os.fsencode(run.resolve().name).decode("utf-8", "replace")
+    # Each run by its folder's name, or by its path where two names are the same.
+    names = [os.fsencode(r.resolve().name).decode("utf-8", "replace") for r in runs]
+    if len(set(names)) < len(names):
+        names = [os.fsencode(str(r)).decode("utf-8", "replace") for r in runs]
+    fig, axs = plt.subplots(1, 3, figsize=(18, 4.5), dpi=110)
+    for run, name in zip(runs, names):
         h, g, st = head(run), generation(run), read_stats(run)
         line = axs[0].plot(h["time"], h["height"] * 1e3, label=name)[0]
-        axs[1].step(g["time"], g["nucleated"], where="mid", color=line.get_color(), label=f"{name}: sites")
-        if np.nansum(g["entrained"]) > 0:
-            axs[1].step(g["time"], g["entrained"], where="mid", color=line.get_color(), ls=":", label=f"{name}: pour")
+        for key, ls, what in (("nucleated", "-", "sites"), ("entrained", ":", "pour"), ("sourced", "--", "sources")):
+            if key == "nucleated" or np.nansum(g[key]) > 0:
+                axs[1].step(g["time"], g[key], where="mid", ls=ls, color=line.get_color(), label=f"{name}: {what}")
         for col, ls, what in (("n_bubbles_wet", "-", "wet"), ("n_bubbles_dry", "--", "dry")):
             if col in st:
                 axs[2].plot(st["time"], st[col], ls, color=line.get_color(), label=f"{name}: {what}")
@@ -223,7 +231,7 @@ def compare(run_dirs: list[str | os.PathLike], path: str | os.PathLike) -> Path:
         ax.set_ylabel(unit)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    out = save_png(fig, Path(path))
+    out = save_png(fig, path)
     plt.close(fig)
     return out
 

@@ -4,34 +4,48 @@ Each function reads what `froth run` wrote (the resolved scene, `stats.csv` and 
 frames) and returns plain numbers in SI units, so that the same figures serve the preview
 checks in the tests, `froth measure` and `scripts/reproduce.sh`:
 
-- `generation`: bubbles made per second, nucleated and entrained, frame to frame, and the
-  nucleation rate during the pour against after it (section 4: "as the dissolved gas is used,
-  the bubble generation rate slows");
-- `wall_nucleation`: how far from the glass the bubbles the sites have just released are;
-- `head`: the head's bottom, top and height over time (its foam layer in the frames);
+- `generation`: bubbles made per second, nucleated, entrained and sourced, frame to frame, and
+  the nucleation rate during the pour against after it (section 3.2: "as the dissolved gas is
+  used, the bubble generation rate slows");
+- `wall_nucleation`: how far from the solids the bubbles the sites have just released are;
+- `head`: the head's bottom, top, height and volume over time (its foam layer in the frames);
 - `rim_crossing`: dry foam above a glass's rim and outside its wall (the overpour);
+- `plume`: wet bubbles in the glass's half on the stream's side against the other half;
+- `clearing`: wet bubbles in the lower, middle and upper thirds of the beer under the head;
 - `cloud_under`: bubbles below a moving object against the same depth band beside it (the
-  tank, Fig. 3);
-- `clearing`: bubbles in the liquid's lower and upper thirds after the pour (the ale's beer
-  clearing from the bottom while a dilute band still rises in its upper third).
+  tank, Fig. 3).
+
+The scene is read through the engine (`run_scene`): its values are the resolved ones, in SI
+units, checked, whatever the file spells.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from froth.frames import RunDirError, frame_numbers, read_ply, read_stats, run_scene
 
+#: A bubble the sites released this long ago or less counts as just released [s]: a few steps.
+YOUNG = 0.005
+
 #: A dry bubble outside a glass whose surface is this close to the glass's outer wall clings
 #: to it [m].
 CLINGING = 0.003
 
-#: A bubble the sites released this long ago or less counts as just released [s]: a few steps.
-YOUNG = 0.005
+#: A head's layer: the horizontal slabs around its fullest that hold at least this share of
+#: the fullest slab's foam (gas and film liquid).
+HEAD_SLAB_SHARE = 0.15
+
+#: The foam of a frame may span at most this many slabs: more is not a head in a scene.
+MAX_SLABS = 1_000_000
+
+#: The bubble frames' columns these measures read, with their PLY types.
+COLUMNS = {"x": "f", "y": "f", "z": "f", "radius": "f", "dry": "i", "age": "f", "gas": "f", "film": "f", "site": "i"}
 
 
 def _run(run_dir: str | os.PathLike) -> Path:
@@ -43,15 +57,27 @@ def _run(run_dir: str | os.PathLike) -> Path:
 
 def _bubbles(run: Path, frame: int) -> dict | None:
     p = run / f"bubbles_{frame:05d}.ply"
-    return read_ply(p) if p.exists() else None
+    if not p.exists():
+        return None
+    c = read_ply(p, COLUMNS)
+    for k in ("gas", "film", "age"):
+        if len(c[k]) and not np.isfinite(c[k]).all():
+            raise RunDirError(f"{p}: property '{k}' holds a value that is not finite")
+    return c
 
 
 def _stats(run: Path, need: tuple[str, ...]) -> dict:
-    """The run's stats.csv, with the columns `need` (a RunDirError names one it lacks)."""
+    """The run's stats.csv, with the columns `need` (a RunDirError names one it lacks) and
+    times that increase from row to row."""
     st = read_stats(run)
     for k in need:
         if k not in st:
             raise RunDirError(f"{run / 'stats.csv'}: no column '{k}' in its header (froth run writes it)")
+    t = st["time"]
+    if len(t) > 1 and not (np.diff(t) > 0).all():
+        i = int(np.argmax(~(np.diff(t) > 0))) + 1
+        raise RunDirError(f"{run / 'stats.csv'}: row {i + 1} (line {i + 2}), time: {t[i]!r} after {t[i - 1]!r}; "
+                          "allowed times that increase row by row")
     return st
 
 
@@ -60,35 +86,60 @@ def _times(run: Path) -> dict[int, float]:
     return {int(f): float(t) for f, t in zip(st["frame"], st["time"])}
 
 
+def _scene(run: Path) -> dict:
+    """The run's scene as the engine resolves it (every value in SI units, checked)."""
+    return tomllib.loads(run_scene(run).to_toml())
+
+
+def _pour(run: Path) -> dict | None:
+    for e in _scene(run).get("emitter", []):
+        if e.get("type") == "pour":
+            return e
+    return None
+
+
 def pour_window(run_dir: str | os.PathLike) -> tuple[float, float] | None:
     """The first pour emitter's start and stop times [s] from the run's scene, or None."""
-    from froth.frames import read_scene_toml
+    e = _pour(_run(run_dir))
+    return None if e is None else (float(e["start"]), float(e["stop"]))
 
-    for e in read_scene_toml(_run(run_dir)).get("emitter", []) or []:
-        if isinstance(e, dict) and e.get("type") == "pour":
-            return float(e.get("start", 0.0)), float(e.get("stop", math.inf))
-    return None
+
+def _glass(run: Path, solid: str | None = None) -> tuple[np.ndarray, float, float]:
+    """A glass's axis (x, y), rim height and outer radius [m] from its mesh (the first glass,
+    or the solid named `solid`)."""
+    for name, kind, v, _ in run_scene(run).solid_meshes(0.0):
+        if (solid is None and kind == "glass") or name == solid:
+            axis = 0.5 * (v[:, :2].min(axis=0) + v[:, :2].max(axis=0))
+            return axis, float(v[:, 2].max()), float(np.hypot(*(v[:, :2] - axis).T).max())
+    raise RunDirError(f"{run}: no glass{'' if solid is None else f' named {solid!r}'} in its scene")
+
+
+def glass_rim(run_dir: str | os.PathLike, solid: str | None = None) -> tuple[float, float]:
+    """A glass's rim height and outer radius [m] (the first glass, or `solid`)."""
+    _, rim, outer = _glass(_run(run_dir), solid)
+    return rim, outer
 
 
 def generation(run_dir: str | os.PathLike) -> dict:
     """Bubbles made per second, frame to frame: `time` (the interval's middle), `nucleated`,
     `entrained`, `sourced`; with a pour, `rate_during` (mean nucleation rate from a quarter of
     the pour to its stop) and `rate_after` (from a fifth of a second after the stop to the end),
-    and `after_first`/`after_last` (the first and last halves of that after-window)."""
-    st = _stats(_run(run_dir), ("n_nucleated", "n_entrained", "n_sourced"))
+    and `after_first`/`after_last` (the first and last halves of that after-window); nan where
+    the run does not reach a window."""
+    run = _run(run_dir)
+    st = _stats(run, ("n_nucleated", "n_entrained", "n_sourced"))
     t = st["time"]
     out: dict = {"time": 0.5 * (t[1:] + t[:-1])}
     dt = np.diff(t)
-    dt[dt <= 0] = np.nan
     for k in ("nucleated", "entrained", "sourced"):
         out[k] = np.diff(st[f"n_{k}"]) / dt
-    pour = pour_window(run_dir)
+    pour = pour_window(run)
     if pour is not None:
         start, stop = pour
         n, end = st["n_nucleated"], float(t[-1])
 
         def mean_rate(a: float, b: float) -> float:
-            if not b > a:
+            if not (b > a and b <= end):
                 return math.nan
             return float((np.interp(b, t, n) - np.interp(a, t, n)) / (b - a))
 
@@ -132,11 +183,6 @@ def wall_nucleation(run_dir: str | os.PathLike, young: float = YOUNG) -> dict:
     }
 
 
-#: A head's layer: the horizontal slabs around its fullest that hold at least this share of
-#: the fullest slab's foam (gas and film liquid).
-HEAD_SLAB_SHARE = 0.15
-
-
 def head_layer(z: np.ndarray, radius: np.ndarray, volume: np.ndarray) -> tuple[float, float]:
     """The bottom and top [m] of the foam layer that dry bubbles at heights `z` (radii,
     volumes of gas and film) make: slabs one median diameter thick (at least 1 mm), the run of
@@ -147,7 +193,11 @@ def head_layer(z: np.ndarray, radius: np.ndarray, volume: np.ndarray) -> tuple[f
         return math.nan, math.nan
     h = max(2.0 * float(np.median(radius)), 1e-3)
     lo = float(z.min())
-    k = np.floor((z - lo) / h).astype(int)
+    span = (float(z.max()) - lo) / h
+    if not span < MAX_SLABS:
+        raise RunDirError(f"dry bubbles from z = {lo:.6g} m to {float(z.max()):.6g} m: more than {MAX_SLABS} slabs of "
+                          f"{h * 1e3:.3g} mm; not a head (is a frame damaged?)")
+    k = np.floor((z - lo) / h).astype(np.int64)
     slabs = np.bincount(k, weights=volume)
     m = int(np.argmax(slabs))
     a = b = m
@@ -157,6 +207,15 @@ def head_layer(z: np.ndarray, radius: np.ndarray, volume: np.ndarray) -> tuple[f
         b += 1
     inside = (k >= a) & (k <= b)
     return float((z - radius)[inside].min()), float((z + radius)[inside].max())
+
+
+def _layer(run: Path, frame: int, c: dict) -> tuple[float, float]:
+    """`head_layer` of a frame's dry bubbles; a frame it refuses is named."""
+    d = c["dry"].astype(bool)
+    try:
+        return head_layer(c["z"][d].astype(float), c["radius"][d].astype(float), (c["gas"] + c["film"])[d].astype(float))
+    except RunDirError as e:
+        raise RunDirError(f"{run / f'bubbles_{frame:05d}.ply'}: {e}") from None
 
 
 def head(run_dir: str | os.PathLike) -> dict:
@@ -171,43 +230,34 @@ def head(run_dir: str | os.PathLike) -> dict:
         if c is None or f not in times:
             continue
         d = c["dry"].astype(bool)
-        bottom, top = head_layer(c["z"][d].astype(float), c["radius"][d].astype(float), (c["gas"] + c["film"])[d].astype(float))
+        bottom, top = _layer(run, f, c)
         rows.append((times[f], bottom, top, float((c["gas"] + c["film"])[d].sum())))
     a = np.array(rows, dtype=float).reshape(-1, 4)
     return {"time": a[:, 0], "bottom": a[:, 1], "top": a[:, 2], "height": a[:, 2] - a[:, 1], "volume": a[:, 3]}
-
-
-def glass_rim(run_dir: str | os.PathLike, solid: str | None = None) -> tuple[float, float]:
-    """A glass's rim height and outer radius [m] from its mesh (the first glass, or `solid`)."""
-    scene = run_scene(_run(run_dir))
-    for name, kind, v, _ in scene.solid_meshes(0.0):
-        if (solid is None and kind == "glass") or name == solid:
-            return float(v[:, 2].max()), float(np.hypot(v[:, 0], v[:, 1]).max())
-    raise RunDirError(f"{run_dir}: no glass{'' if solid is None else f' named {solid!r}'} in its scene")
 
 
 def rim_crossing(run_dir: str | os.PathLike, solid: str | None = None) -> dict:
     """Per frame: `time`, `above` (dry bubbles whose centre is above the rim), `outside`
     (dry bubbles outside the glass's outer wall and below its rim: foam running down the
     outside), `clinging` (those of them within `CLINGING` of the wall), `dry` (all dry
-    bubbles), `top` (the highest bubble top [m]); and `rim`,
-    `outer_radius` and `first_over` (the first time a twentieth of the dry bubbles are
-    outside the wall, nan if never: a pour's splash throws out a few)."""
+    bubbles), `top` (the highest dry bubble's top [m]); and `rim`, `outer_radius` and
+    `first_over` (the first time a twentieth of the dry bubbles are outside the wall, nan if
+    never: a pour's splash throws out a few)."""
     run = _run(run_dir)
-    rim, outer = glass_rim(run, solid)
+    axis, rim, outer = _glass(run, solid)
     times = _times(run)
     rows = []
     for f in frame_numbers(run, "bubbles"):
         c = _bubbles(run, f)
-        if c is None:
+        if c is None or f not in times:
             continue
         dry = c["dry"].astype(bool)
-        r = np.hypot(c["x"], c["y"])
+        r = np.hypot(c["x"] - axis[0], c["y"] - axis[1])
         above = dry & (c["z"] > rim)
         outside = dry & (r > outer) & (c["z"] <= rim)
         clinging = outside & (r - c["radius"] <= outer + CLINGING)
-        top = float((c["z"] + c["radius"]).max()) if len(r) else math.nan
-        rows.append((times.get(f, math.nan), int(above.sum()), int(outside.sum()), top, int(dry.sum()), int(clinging.sum())))
+        top = float((c["z"] + c["radius"])[dry].max()) if dry.any() else math.nan
+        rows.append((times[f], int(above.sum()), int(outside.sum()), top, int(dry.sum()), int(clinging.sum())))
     a = np.array(rows, dtype=float).reshape(-1, 6)
     over = a[:, 2] > 0.05 * a[:, 4]
     return {
@@ -223,21 +273,93 @@ def rim_crossing(run_dir: str | os.PathLike, solid: str | None = None) -> dict:
     }
 
 
+def _in_glass(c: dict, axis: np.ndarray, rim: float, outer: float) -> np.ndarray:
+    return (np.hypot(c["x"] - axis[0], c["y"] - axis[1]) < outer) & (c["z"] < rim)
+
+
+def plume(run_dir: str | os.PathLike) -> dict:
+    """The plume where the stream meets the glass, per frame while the first pour runs (from a
+    tenth of a second on): `time`, and wet bubbles inside the glass in its half on the stream's
+    side (`near`: the side the stream's axis is offset to from the glass's) and in the other
+    (`far`), and `ratio` near/far (the two halves hold the same liquid). Empty arrays when the
+    scene has no pour or the stream falls on the glass's axis."""
+    run = _run(run_dir)
+    pour = _pour(run)
+    axis, rim, outer = _glass(run)
+    empty = {k: np.zeros(0) for k in ("time", "near", "far", "ratio")}
+    if pour is None:
+        return empty
+    offset = np.asarray(pour["position"][:2], float) - axis
+    if not np.hypot(*offset) > 0:
+        return empty
+    side = offset / np.hypot(*offset)
+    start, stop = float(pour["start"]), float(pour["stop"])
+    times = _times(run)
+    rows = []
+    for f in frame_numbers(run, "bubbles"):
+        t = times.get(f)
+        if t is None or not (start + 0.1 <= t < stop):
+            continue
+        c = _bubbles(run, f)
+        if c is None:
+            continue
+        wet = ~c["dry"].astype(bool) & _in_glass(c, axis, rim, outer)
+        s = (c["x"][wet] - axis[0]) * side[0] + (c["y"][wet] - axis[1]) * side[1]
+        near, far = int((s > 0).sum()), int((s < 0).sum())
+        rows.append((t, near, far, near / far if far else math.nan))
+    a = np.array(rows, dtype=float).reshape(-1, 4)
+    return {"time": a[:, 0], "near": a[:, 1], "far": a[:, 2], "ratio": a[:, 3]}
+
+
+def clearing(run_dir: str | os.PathLike, frame: int | None = None) -> dict | None:
+    """At `frame` (the last by default): wet bubbles inside the glass in the lower, middle and
+    upper thirds of the beer under the head, from the lowest liquid particle in the glass to
+    the head's bottom (`head_layer`; the highest liquid particle in the glass without a head),
+    and the column's bounds [m]. None when the frame has no liquid in the glass or no column."""
+    run = _run(run_dir)
+    frames = frame_numbers(run, "bubbles")
+    if not frames:
+        return None
+    f = frames[-1] if frame is None else frame
+    c = _bubbles(run, f)
+    lp = run / f"liquid_{f:05d}.ply"
+    if c is None or not lp.exists():
+        return None
+    liq = read_ply(lp)
+    axis, rim, outer = _glass(run)
+    in_glass = _in_glass(liq, axis, rim, outer)
+    if not in_glass.any():
+        return None
+    floor = float(liq["z"][in_glass].min())
+    dry = c["dry"].astype(bool)
+    bottom, _ = _layer(run, f, c)
+    surface = bottom if math.isfinite(bottom) else float(liq["z"][in_glass].max())
+    if not surface > floor:
+        return None
+    z = c["z"][~dry & _in_glass(c, axis, rim, outer)]
+    edges = floor + (surface - floor) * np.array([0.0, 1 / 3, 2 / 3, 1.0])
+    counts = np.histogram(z, bins=edges)[0]
+    return {"frame": f, "floor": floor, "surface": surface, "lower": int(counts[0]), "middle": int(counts[1]), "upper": int(counts[2])}
+
+
 def cloud_under(run_dir: str | os.PathLike, solid: str, depth: float = 0.04) -> dict:
     """Per frame: the number density [1/m^3] of wet bubbles in the band `depth` deep below the
-    moving `solid` (across its width in x, the whole tank in y) against the same band beside
-    it (the rest of the liquid at those heights, at least half the solid's width away), and
-    their `ratio`."""
+    moving `solid` (across its width in x, the whole container in y) against the same band
+    beside it (the rest of the container's width at those heights, at least half the solid's
+    width away), and their `ratio` (nan where the band beside it is empty of room)."""
     run = _run(run_dir)
     scene = run_scene(run)
-    times = _times(run)
-    from froth.frames import read_scene_toml
-
-    # The liquid's extent: the container's inside as the scene gives it (its mesh adds walls).
-    tanks = [d for d in read_scene_toml(run).get("solid", []) if isinstance(d, dict) and d.get("shape") == "container"]
+    # The liquid's extent: the first container's inside as the scene gives it (its mesh adds
+    # walls).
+    tanks = [d for d in _scene(run).get("solid", []) if d.get("shape") == "container"]
     if not tanks:
-        raise RunDirError(f"{run_dir}: no container in its scene")
-    inner_lo, inner_hi = np.asarray(tanks[0]["min"], float), np.asarray(tanks[0]["max"], float)
+        raise RunDirError(f"{run}: no container in its scene: the band beside the solid is not defined")
+    tank = tanks[0]
+    if any(abs(a) > 0 for a in tank.get("rotation", [0.0, 0.0, 0.0])):
+        raise RunDirError(f"{run}: its container is rotated: the cloud under a solid is measured in an upright one")
+    pos, scale = np.asarray(tank.get("position", [0.0] * 3), float), float(tank.get("scale", 1.0))
+    inner_lo, inner_hi = pos + scale * np.asarray(tank["min"], float), pos + scale * np.asarray(tank["max"], float)
+    times = _times(run)
     rows = []
     for f in frame_numbers(run, "bubbles"):
         t = times.get(f)
@@ -246,7 +368,7 @@ def cloud_under(run_dir: str | os.PathLike, solid: str, depth: float = 0.04) -> 
             continue
         box = [v for name, _, v, _ in scene.solid_meshes(t) if name == solid]
         if not box:
-            raise RunDirError(f"{run_dir}: no solid named {solid!r} in its scene")
+            raise RunDirError(f"{run}: no solid named {solid!r} in its scene")
         lo, hi = box[0].min(axis=0), box[0].max(axis=0)
         wet = ~c["dry"].astype(bool)
         x, z = c["x"][wet], c["z"][wet]
@@ -256,86 +378,25 @@ def cloud_under(run_dir: str | os.PathLike, solid: str, depth: float = 0.04) -> 
         side = band & ((x < lo[0] - 0.5 * width) | (x > hi[0] + 0.5 * width)) & (x > inner_lo[0]) & (x < inner_hi[0])
         side_len = max(lo[0] - 0.5 * width - inner_lo[0], 0.0) + max(inner_hi[0] - hi[0] - 0.5 * width, 0.0)
         area_y = inner_hi[1] - inner_lo[1]
-        v_under = width * depth * area_y
-        v_side = side_len * depth * area_y
-        d_under = under.sum() / v_under
-        d_side = side.sum() / v_side if v_side > 0 else math.nan
+        d_under = under.sum() / (width * depth * area_y)
+        d_side = side.sum() / (side_len * depth * area_y) if side_len > 0 else math.nan
         rows.append((t, d_under, d_side, d_under / d_side if d_side > 0 else math.nan))
     a = np.array(rows, dtype=float).reshape(-1, 4)
     return {"time": a[:, 0], "under": a[:, 1], "beside": a[:, 2], "ratio": a[:, 3]}
 
 
-def plume(run_dir: str | os.PathLike) -> dict:
-    """The plume where the stream meets the glass, per frame while the first pour runs (from a
-    tenth of a second on): `time`, and wet bubbles in the glass's half on the stream's side
-    (`near`, the side its axis is offset to from the glass's axis) and in the other (`far`),
-    and `ratio` near/far (the two halves hold the same liquid)."""
-    from froth.frames import read_scene_toml
-
-    run = _run(run_dir)
-    pours = [e for e in read_scene_toml(run).get("emitter", []) or [] if isinstance(e, dict) and e.get("type") == "pour"]
-    if not pours:
-        raise RunDirError(f"{run_dir}: no pour in its scene")
-    start, stop = float(pours[0].get("start", 0.0)), float(pours[0].get("stop", math.inf))
-    axis = np.asarray(pours[0]["position"][:2], float)
-    if not np.hypot(*axis) > 0:
-        raise RunDirError(f"{run_dir}: the pour falls on the glass's axis: it has no side")
-    side = axis / np.hypot(*axis)
-    times = _times(run)
-    rows = []
-    for f in frame_numbers(run, "bubbles"):
-        t = times.get(f)
-        if t is None or not (start + 0.1 <= t < stop):
-            continue
-        c = _bubbles(run, f)
-        wet = ~c["dry"].astype(bool)
-        s = c["x"][wet] * side[0] + c["y"][wet] * side[1]
-        near, far = int((s > 0).sum()), int((s < 0).sum())
-        rows.append((t, near, far, near / far if far else math.nan))
-    a = np.array(rows, dtype=float).reshape(-1, 4)
-    return {"time": a[:, 0], "near": a[:, 1], "far": a[:, 2], "ratio": a[:, 3]}
-
-
-def clearing(run_dir: str | os.PathLike, frame: int | None = None) -> dict:
-    """At `frame` (the last by default): wet bubbles in the lower, middle and upper thirds of
-    the liquid column under the head (from the glass's floor, the lowest liquid particle, to
-    the head's bottom), and the column's bounds [m]."""
-    run = _run(run_dir)
-    frames = frame_numbers(run, "bubbles")
-    if not frames:
-        raise RunDirError(f"{run_dir}: no bubble frames")
-    f = frames[-1] if frame is None else frame
-    c = _bubbles(run, f)
-    liq = read_ply(run / f"liquid_{f:05d}.ply")
-    if c is None or len(liq["z"]) == 0:
-        raise RunDirError(f"{run_dir}: frame {f} has no bubbles or no liquid")
-    floor = float(liq["z"].min())
-    dry = c["dry"].astype(bool)
-    surface = float(np.quantile(c["z"][dry] - c["radius"][dry], 0.01)) if dry.any() else float(liq["z"].max())
-    z = c["z"][~dry]
-    edges = floor + (surface - floor) * np.array([0.0, 1 / 3, 2 / 3, 1.0])
-    counts = np.histogram(z, bins=edges)[0]
-    return {"frame": f, "floor": floor, "surface": surface, "lower": int(counts[0]), "middle": int(counts[1]), "upper": int(counts[2])}
-
-
-def _moving_solids(run: Path) -> list[str]:
-    from froth.frames import read_scene_toml
-
-    return [str(d.get("name")) for d in read_scene_toml(run).get("solid", []) or []
-            if isinstance(d, dict) and d.get("motion") and d.get("name")]
-
-
-def _has_glass(run: Path) -> bool:
-    from froth.frames import read_scene_toml
-
-    return any(isinstance(d, dict) and d.get("shape") == "glass" for d in read_scene_toml(run).get("solid", []) or [])
+def _median(x: np.ndarray) -> float:
+    x = x[np.isfinite(x)]
+    return float(np.median(x)) if len(x) else math.nan
 
 
 def summary(run_dir: str | os.PathLike) -> dict:
     """The figures docs/reproduction.md sets beside the paper's, for one run: counts at the end,
-    bubble sizes, the generation rates, the head, and where the scene has them the glass's rim,
-    the clearing beer and the cloud under a moving solid. Plain numbers (SI units), for JSON."""
+    bubble sizes, the generation rates, the head (at the end and every half second), and
+    where the scene has them the glass's rim, the plume, the clearing beer and the cloud under
+    a moving solid. Plain numbers (SI units; nan where a figure is not defined), for JSON."""
     run = _run(run_dir)
+    sc = _scene(run)  # the engine checks the scene first: a damaged one is named as such
     counts = ("n_liquid", "n_bubbles_wet", "n_bubbles_dry", "n_nucleated", "n_entrained", "n_sourced", "n_burst")
     st = _stats(run, counts)
     last = {k: float(v[-1]) for k, v in st.items()}
@@ -364,39 +425,45 @@ def summary(run_dir: str | os.PathLike) -> dict:
         if k in g:
             out[f"nucleation_{k}"] = g[k]
     h = head(run)
-    height = np.nan_to_num(h["height"], nan=0.0)
     if len(h["time"]):
-        for q in (0.25, 0.5, 0.75):
-            k = int(np.argmin(np.abs(h["time"] - q * out["time"])))
-            out[f"foam_volume_at_{q:g}"] = float(h["volume"][k])
-    out["head_height_end"] = float(height[-1]) if len(height) else math.nan
-    out["foam_volume_end"] = float(h["volume"][-1]) if len(h["volume"]) else 0.0
-    out["head_top_end"] = float(h["top"][-1])
+        out["head_height_end"] = float(h["height"][-1])
+        out["head_top_end"] = float(h["top"][-1])
+        out["foam_volume_end"] = float(h["volume"][-1])
+        for i in range(1, int(math.floor(2 * out["time"] + 1e-9)) + 1):
+            s = 0.5 * i
+            k = int(np.argmin(np.abs(h["time"] - s)))
+            if abs(h["time"][k] - s) < 1e-6:
+                out[f"head_height_at_{s:g}s"] = float(h["height"][k])
+                out[f"foam_volume_at_{s:g}s"] = float(h["volume"][k])
     if out["nucleated"]:
         w = wall_nucleation(run)
         out["nucleation_diameter"] = 2 * w["radius"]
         out["nucleation_wall_distance_median"] = w["median"]
-    if _has_glass(run):
+        out["nucleation_wall_distance_p90"] = w["p90"]
+    solids = sc.get("solid", [])
+    if any(d.get("shape") == "glass" for d in solids):
         r = rim_crossing(run)
         out["rim"] = r["rim"]
-        out["foam_above_rim_max"] = int(r["above"].max()) if len(r["above"]) else 0
-        out["foam_outside_glass_max"] = int(r["outside"].max()) if len(r["outside"]) else 0
-        out["foam_outside_glass_end"] = int(r["outside"][-1]) if len(r["outside"]) else 0
-        out["foam_clinging_end"] = int(r["clinging"][-1]) if len(r["clinging"]) else 0
+        if len(r["time"]):
+            out["foam_above_rim_max"] = int(r["above"].max())
+            out["foam_outside_glass_max"] = int(r["outside"].max())
+            out["foam_outside_glass_end"] = int(r["outside"][-1])
+            out["foam_clinging_end"] = int(r["clinging"][-1])
         out["first_over_rim"] = r["first_over"]
-        if pour_window(run) is not None:
-            pl = plume(run)
-            start, stop = pour_window(run)
-            late = pl["time"] >= 0.5 * (start + min(stop, out["time"]))
-            if late.any():
-                out["plume_side_ratio"] = float(np.nanmedian(pl["ratio"][late]))
-        if frames:
-            cl = clearing(run)
+        pl = plume(run)
+        window = pour_window(run)
+        if len(pl["time"]) and window is not None:
+            late = pl["time"] >= 0.5 * (window[0] + min(window[1], out["time"]))
+            out["plume_side_ratio"] = _median(pl["ratio"][late])
+        cl = clearing(run)
+        if cl is not None:
             out.update({f"wet_{k}_third": cl[k] for k in ("lower", "middle", "upper")})
-    for name in _moving_solids(run):
-        cu = cloud_under(run, name)
-        late = cu["time"] >= 0.25 * out["time"]
-        out[f"cloud_under_{name}_ratio_median"] = float(np.nanmedian(cu["ratio"][late])) if late.any() else math.nan
+    if any(d.get("shape") == "container" for d in solids):
+        for d in solids:
+            if d.get("motion") and d.get("name") and d.get("shape") != "container":
+                cu = cloud_under(run, str(d["name"]))
+                late = cu["time"] >= 0.25 * out["time"]
+                out[f"cloud_under_{d['name']}_ratio_median"] = _median(cu["ratio"][late])
     return out
 
 
@@ -406,14 +473,24 @@ _UNITS = {
     "max_dry_diameter": ("largest dry bubble", 1e3, "mm across"),
     "median_dry_diameter": ("median dry bubble", 1e3, "mm across"),
     "nucleation_diameter": ("bubbles at release", 1e3, "mm across"),
-    "nucleation_wall_distance_median": ("released bubbles' centres from the wall", 1e3, "mm"),
-    "head_height_end": ("head at the end", 1e3, "mm"),     "head_top_end": ("head's top at the end", 1e3, "mm"),
+    "nucleation_wall_distance_median": ("released bubbles' centres from the solids, median", 1e3, "mm"),
+    "nucleation_wall_distance_p90": ("released bubbles' centres from the solids, 90th percentile", 1e3, "mm"),
+    "head_height_end": ("head at the end", 1e3, "mm"),
+    "head_top_end": ("head's top at the end", 1e3, "mm"),
     "foam_volume_end": ("foam (dry bubbles' gas and films) at the end", 1e6, "mL"),
-    "foam_volume_at_0.25": ("foam at a quarter of the run", 1e6, "mL"),
-    "foam_volume_at_0.5": ("foam at half the run", 1e6, "mL"),
-    "foam_volume_at_0.75": ("foam at three quarters of the run", 1e6, "mL"),
-    "plume_side_ratio": ("wet bubbles on the stream's side over the other side, the pour's second half (median)", 1, ""), "first_over_rim": ("foam first outside the glass", 1, "s"),
+    "plume_side_ratio": ("wet bubbles on the stream's side over the other side, the pour's second half (median)", 1, ""),
+    "first_over_rim": ("a twentieth of the foam outside the glass at", 1, "s"),
 }
+
+
+def _unit(key: str) -> tuple[str, float, str]:
+    if key in _UNITS:
+        return _UNITS[key]
+    if key.startswith("head_height_at_"):
+        return (f"head at {key.removeprefix('head_height_at_').removesuffix('s')} s", 1e3, "mm")
+    if key.startswith("foam_volume_at_"):
+        return (f"foam at {key.removeprefix('foam_volume_at_').removesuffix('s')} s", 1e6, "mL")
+    return (key.replace("_", " "), 1, "1/s" if key.startswith("nucleation_") else "")
 
 
 def report(rows: list[dict]) -> list[str]:
@@ -424,10 +501,17 @@ def report(rows: list[dict]) -> list[str]:
         for k, v in row.items():
             if k == "run":
                 continue
-            label, scale, unit = _UNITS.get(k, (k.replace("_", " "), 1, "1/s" if k.startswith("nucleation_") else ""))
-            if isinstance(v, float):
-                text = "nan" if math.isnan(v) else f"{v * scale:.4g}"
-            else:
-                text = str(v)
+            label, scale, unit = _unit(k)
+            text = ("nan" if math.isnan(v) else f"{v * scale:.4g}") if isinstance(v, float) else str(v)
             lines.append(f"  {label}: {text}{(' ' + unit) if unit else ''}")
     return lines
+
+
+def to_json(rows: list[dict]) -> str:
+    """The rows as JSON, figures that are not defined (nan) as null."""
+    import json
+
+    def clean(v):
+        return None if isinstance(v, float) and not math.isfinite(v) else v
+
+    return json.dumps([{k: clean(v) for k, v in r.items()} for r in rows], indent=1, allow_nan=False) + "\n"
