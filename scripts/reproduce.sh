@@ -6,7 +6,7 @@
 #
 #   bash scripts/reproduce.sh                 # everything, into out/reproduce
 #   bash scripts/reproduce.sh ale tank        # only these scenes
-#   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution, into out/reproduce-preview
+#   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution (and preview renders), into out/reproduce-preview
 #
 # Each run's wall time and peak memory (GNU time) go into OUT/usage.tsv. A run that finished
 # before is kept (delete its directory to run it again); one that was interrupted resumes from
@@ -16,8 +16,8 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 FROTH=.venv/bin/froth
 case "${PREVIEW:-0}" in
-  0) PREVIEW_ARGS=(); OUT=${OUT:-out/reproduce} ;;
-  1) PREVIEW_ARGS=(--preview); OUT=${OUT:-out/reproduce-preview} ;;
+  0) PREVIEW_ARGS=(); RENDER_ARGS=(); OUT=${OUT:-out/reproduce} ;;
+  1) PREVIEW_ARGS=(--preview); RENDER_ARGS=(--preview); OUT=${OUT:-out/reproduce-preview} ;;
   *) echo "froth: PREVIEW=${PREVIEW}: allowed 0 (full resolution) or 1 (previews)" >&2; exit 2 ;;
 esac
 SCENES=("$@")
@@ -54,8 +54,22 @@ for dir in "${runs[@]}"; do
   # Fig. 5's four times (Fig. 3's for the tank) and Fig. 4's layers at half the run.
   last=$(( $(ls "$dir"/bubbles_*.ply | wc -l) - 1 ))
   q=$(( last / 4 ))
-  "$FROTH" render "$dir" --frames "$q,$((2 * q)),$((3 * q)),$last" --layers composite --quiet
-  "$FROTH" render "$dir" --frames "$((2 * q))" --layers liquid,bubbles,foam,glass --quiet
+  "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$q,$((2 * q)),$((3 * q)),$last" --layers composite --quiet
+  "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$((2 * q))" --layers liquid,bubbles,foam,glass --quiet
+done
+# One sheet a scene: its four times, the physical preset's row over the paper's.
+for scene in "${SCENES[@]}"; do
+  items=()
+  for preset in physical paper; do
+    dir="$OUT/$scene-$preset"
+    last=$(( $(ls "$dir"/bubbles_*.ply | wc -l) - 1 ))
+    q=$(( last / 4 ))
+    for f in "$q" "$((2 * q))" "$((3 * q))" "$last"; do
+      t=$(awk -F, -v f="$f" 'NR > 1 && $1 == f { printf "%.2f", $2 }' "$dir/stats.csv")
+      items+=("$dir/render/composite/$(printf %05d "$f").png=$scene, $preset, t = $t s")
+    done
+  done
+  .venv/bin/python -m froth.sheet "$OUT/$scene-sheet.png" "${items[@]}" --columns 4 --width 320 > /dev/null
 done
 # Head height and generation rate over time, ale against stout, for each preset.
 for preset in physical paper; do

@@ -141,3 +141,27 @@ def test_froth_measure_on_a_short_run(scene, until, tmp_path):
     rc, _, err = froth_cmd("plot", run, "--compare", tmp_path / "c.png")
     assert rc == 0, err
     assert (tmp_path / "c.png").stat().st_size > 1000
+
+
+def test_a_contact_sheet_lays_out_and_labels_its_images(tmp_path):
+    from PIL import Image
+
+    from froth.frames import RunDirError
+    from froth.sheet import contact_sheet, main
+
+    paths = []
+    for i, colour in enumerate(["red", "green", "blue"]):
+        p = tmp_path / f"{i}.png"
+        Image.new("RGB", (64, 32), colour).save(p)
+        paths.append(p)
+    out = contact_sheet(paths, ["a", "b", "c"], tmp_path / "s.png", columns=2, width=100)
+    im = Image.open(out).convert("RGB")
+    # Two columns of 100 px; two rows of 50 px images with an 18 px label under each.
+    assert im.size == (200, 2 * (50 + 18))
+    assert im.getpixel((50, 25)) == (255, 0, 0) and im.getpixel((150, 25)) == (0, 128, 0)
+    assert im.getpixel((50, 68 + 25)) == (0, 0, 255) and im.getpixel((150, 68 + 25)) == (255, 255, 255)
+    bad = tmp_path / "bad.png"
+    bad.write_text("not a picture")
+    with pytest.raises(RunDirError, match="bad.png"):
+        contact_sheet([bad], ["x"], tmp_path / "t.png", columns=1)
+    assert main([str(tmp_path / "u.png"), f"{bad}=x"]) == 2

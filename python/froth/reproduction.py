@@ -86,6 +86,15 @@ def _times(run: Path) -> dict[int, float]:
     return {int(f): float(t) for f, t in zip(st["frame"], st["time"])}
 
 
+def _frames(run: Path):
+    """(frame, time, bubble columns) of every bubble frame with a stats row, in order."""
+    times = _times(run)
+    for f in frame_numbers(run, "bubbles"):
+        c = _bubbles(run, f)
+        if c is not None and f in times:
+            yield f, times[f], c
+
+
 def _scene(run: Path) -> dict:
     """The run's scene as the engine resolves it (every value in SI units, checked)."""
     return tomllib.loads(run_scene(run).to_toml())
@@ -223,15 +232,10 @@ def head(run_dir: str | os.PathLike) -> dict:
     (`head_layer`; nan before any foam), and `volume` [m^3], all dry bubbles' gas and film
     liquid."""
     run = _run(run_dir)
-    times = _times(run)
     rows = []
-    for f in frame_numbers(run, "bubbles"):
-        c = _bubbles(run, f)
-        if c is None or f not in times:
-            continue
-        d = c["dry"].astype(bool)
+    for f, t, c in _frames(run):
         bottom, top = _layer(run, f, c)
-        rows.append((times[f], bottom, top, float((c["gas"] + c["film"])[d].sum())))
+        rows.append((t, bottom, top, float((c["gas"] + c["film"])[c["dry"].astype(bool)].sum())))
     a = np.array(rows, dtype=float).reshape(-1, 4)
     return {"time": a[:, 0], "bottom": a[:, 1], "top": a[:, 2], "height": a[:, 2] - a[:, 1], "volume": a[:, 3]}
 
@@ -245,19 +249,15 @@ def rim_crossing(run_dir: str | os.PathLike, solid: str | None = None) -> dict:
     never: a pour's splash throws out a few)."""
     run = _run(run_dir)
     axis, rim, outer = _glass(run, solid)
-    times = _times(run)
     rows = []
-    for f in frame_numbers(run, "bubbles"):
-        c = _bubbles(run, f)
-        if c is None or f not in times:
-            continue
+    for _, t, c in _frames(run):
         dry = c["dry"].astype(bool)
         r = np.hypot(c["x"] - axis[0], c["y"] - axis[1])
         above = dry & (c["z"] > rim)
         outside = dry & (r > outer) & (c["z"] <= rim)
         clinging = outside & (r - c["radius"] <= outer + CLINGING)
         top = float((c["z"] + c["radius"])[dry].max()) if dry.any() else math.nan
-        rows.append((times[f], int(above.sum()), int(outside.sum()), top, int(dry.sum()), int(clinging.sum())))
+        rows.append((t, int(above.sum()), int(outside.sum()), top, int(dry.sum()), int(clinging.sum())))
     a = np.array(rows, dtype=float).reshape(-1, 6)
     over = a[:, 2] > 0.05 * a[:, 4]
     return {
@@ -294,14 +294,9 @@ def plume(run_dir: str | os.PathLike) -> dict:
         return empty
     side = offset / np.hypot(*offset)
     start, stop = float(pour["start"]), float(pour["stop"])
-    times = _times(run)
     rows = []
-    for f in frame_numbers(run, "bubbles"):
-        t = times.get(f)
-        if t is None or not (start + 0.1 <= t < stop):
-            continue
-        c = _bubbles(run, f)
-        if c is None:
+    for _, t, c in _frames(run):
+        if not (start + 0.1 <= t < stop):
             continue
         wet = ~c["dry"].astype(bool) & _in_glass(c, axis, rim, outer)
         s = (c["x"][wet] - axis[0]) * side[0] + (c["y"][wet] - axis[1]) * side[1]
@@ -359,13 +354,8 @@ def cloud_under(run_dir: str | os.PathLike, solid: str, depth: float = 0.04) -> 
         raise RunDirError(f"{run}: its container is rotated: the cloud under a solid is measured in an upright one")
     pos, scale = np.asarray(tank.get("position", [0.0] * 3), float), float(tank.get("scale", 1.0))
     inner_lo, inner_hi = pos + scale * np.asarray(tank["min"], float), pos + scale * np.asarray(tank["max"], float)
-    times = _times(run)
     rows = []
-    for f in frame_numbers(run, "bubbles"):
-        t = times.get(f)
-        c = _bubbles(run, f)
-        if t is None or c is None:
-            continue
+    for _, t, c in _frames(run):
         box = [v for name, _, v, _ in scene.solid_meshes(t) if name == solid]
         if not box:
             raise RunDirError(f"{run}: no solid named {solid!r} in its scene")
