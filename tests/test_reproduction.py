@@ -11,6 +11,10 @@ from conftest import froth_cmd
 from froth import reproduction as R
 
 
+def _no_constant(name):
+    raise ValueError(f"{name} in JSON: not valid JSON (undefined figures are null)")
+
+
 @pytest.fixture(scope="module")
 def previews(tmp_path_factory):
     root = tmp_path_factory.mktemp("previews")
@@ -116,7 +120,7 @@ def test_froth_measure_reads_every_preview(previews, tmp_path):
     rc, text, err = froth_cmd("measure", *runs, "--json", out)
     assert rc == 0, err
     assert "Traceback" not in err and "Warning" not in err, err
-    rows = json.loads(out.read_text())
+    rows = json.loads(out.read_text(), parse_constant=_no_constant)
     assert [r["run"] for r in rows] == [str(r) for r in runs]
     ale, stout, over, tank = rows
     for key in ("nucleation_rate_during", "nucleation_rate_after", "plume_side_ratio", "wet_upper_third",
@@ -134,13 +138,22 @@ def test_froth_measure_on_a_short_run(scene, until, tmp_path):
     run = tmp_path / scene
     rc, _, err = froth_cmd("run", scene, "--preview", "--until", until, "--out", run, "--quiet")
     assert rc == 0, err
-    rc, text, err = froth_cmd("measure", run, "--json", tmp_path / "m.json")
+    rc, text_measured, err = froth_cmd("measure", run, "--json", tmp_path / "m.json")
     assert rc == 0, err
     assert "Traceback" not in err and "Warning" not in err, err
-    json.loads((tmp_path / "m.json").read_text())
+    json.loads((tmp_path / "m.json").read_text(), parse_constant=_no_constant)
     rc, _, err = froth_cmd("plot", run, "--compare", tmp_path / "c.png")
     assert rc == 0, err
     assert (tmp_path / "c.png").stat().st_size > 1000
+    if scene == "ale":
+        # A scene file may spell a time with its unit: the figures are the same.
+        path = run / "scene.toml"
+        text = path.read_text()
+        assert "\nstop = 1.8\n" in text
+        path.write_text(text.replace("\nstop = 1.8\n", '\nstop = "1.8 s"\n'))
+        rc, again, err = froth_cmd("measure", run)
+        assert rc == 0, err
+        assert again == text_measured, (again, text_measured)
 
 
 def test_a_contact_sheet_lays_out_and_labels_its_images(tmp_path):
