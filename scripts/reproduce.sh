@@ -49,22 +49,24 @@ for scene in "${SCENES[@]}"; do
   done
 done
 "$FROTH" measure "${runs[@]}" --json "$OUT/measure.json" | tee "$OUT/measure.txt"
+four_times() {  # run directory: the frames at a quarter, half, three quarters and the end
+  local last=$(( $(ls "$1"/bubbles_*.ply | wc -l) - 1 ))
+  local q=$(( last / 4 ))
+  echo "$q $((2 * q)) $((3 * q)) $last"
+}
 for dir in "${runs[@]}"; do
   "$FROTH" plot "$dir" > /dev/null
   # Fig. 5's four times (Fig. 3's for the tank) and Fig. 4's layers at half the run.
-  last=$(( $(ls "$dir"/bubbles_*.ply | wc -l) - 1 ))
-  q=$(( last / 4 ))
-  "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$q,$((2 * q)),$((3 * q)),$last" --layers composite --quiet
-  "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$((2 * q))" --layers liquid,bubbles,foam,glass --quiet
+  read -r f1 f2 f3 f4 <<< "$(four_times "$dir")"
+  "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$f1,$f2,$f3,$f4" --layers composite --quiet
+  "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$f2" --layers liquid,bubbles,foam,glass --quiet
 done
 # One sheet a scene: its four times, the physical preset's row over the paper's.
 for scene in "${SCENES[@]}"; do
   items=()
   for preset in physical paper; do
     dir="$OUT/$scene-$preset"
-    last=$(( $(ls "$dir"/bubbles_*.ply | wc -l) - 1 ))
-    q=$(( last / 4 ))
-    for f in "$q" "$((2 * q))" "$((3 * q))" "$last"; do
+    for f in $(four_times "$dir"); do
       t=$(awk -F, -v f="$f" 'NR > 1 && $1 == f { printf "%.2f", $2 }' "$dir/stats.csv")
       items+=("$dir/render/composite/$(printf %05d "$f").png=$scene, $preset, t = $t s")
     done

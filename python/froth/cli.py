@@ -323,9 +323,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"froth: {n} frames -> {path}")
             return 0
         if args.command == "plot":
-            from froth.plot import plot
-
-            from froth.plot import compare
+            from froth.plot import compare, plot
 
             for d in args.run_dirs:
                 for p in plot(d, args.times):

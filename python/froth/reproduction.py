@@ -66,10 +66,42 @@ def _bubbles(run: Path, frame: int) -> dict | None:
     return c
 
 
+_CACHE: dict = {}
+
+
+def _cached(path: Path, load):
+    """`load(path)`, read once while the file stays as it was (its size and modification
+    time): every measure of a run reads the same scene and statistics."""
+    try:
+        st = path.stat()
+        key = (str(path.resolve()), load.__name__, st.st_mtime_ns, st.st_size)
+    except OSError:
+        return load(path)
+    if key not in _CACHE:
+        if len(_CACHE) > 64:
+            _CACHE.clear()
+        _CACHE[key] = load(path)
+    return _CACHE[key]
+
+
+def _scene_loaded(scene_toml: Path):
+    """The run's scene as the engine loads it, and as a table of its resolved values."""
+    scene = run_scene(scene_toml.parent)
+    return scene, tomllib.loads(scene.to_toml())
+
+
+def _engine_scene(run: Path):
+    return _cached(run / "scene.toml", _scene_loaded)[0]
+
+
+def _stats_of(stats_csv: Path) -> dict:
+    return read_stats(stats_csv.parent)
+
+
 def _stats(run: Path, need: tuple[str, ...]) -> dict:
     """The run's stats.csv, with the columns `need` (a RunDirError names one it lacks) and
     times that increase from row to row."""
-    st = read_stats(run)
+    st = _cached(run / "stats.csv", _stats_of)
     for k in need:
         if k not in st:
             raise RunDirError(f"{run / 'stats.csv'}: no column '{k}' in its header (froth run writes it)")
@@ -82,7 +114,7 @@ def _stats(run: Path, need: tuple[str, ...]) -> dict:
 
 
 def _times(run: Path) -> dict[int, float]:
-    st = read_stats(run)
+    st = _cached(run / "stats.csv", _stats_of)
     return {int(f): float(t) for f, t in zip(st["frame"], st["time"])}
 
 
@@ -97,7 +129,7 @@ def _frames(run: Path):
 
 def _scene(run: Path) -> dict:
     """The run's scene as the engine resolves it (every value in SI units, checked)."""
-    return tomllib.loads(run_scene(run).to_toml())
+    return _cached(run / "scene.toml", _scene_loaded)[1]
 
 
 def _pour(run: Path) -> dict | None:
@@ -116,7 +148,7 @@ def pour_window(run_dir: str | os.PathLike) -> tuple[float, float] | None:
 def _glass(run: Path, solid: str | None = None) -> tuple[np.ndarray, float, float]:
     """A glass's axis (x, y), rim height and outer radius [m] from its mesh (the first glass,
     or the solid named `solid`)."""
-    for name, kind, v, _ in run_scene(run).solid_meshes(0.0):
+    for name, kind, v, _ in _engine_scene(run).solid_meshes(0.0):
         if (solid is None and kind == "glass") or name == solid:
             axis = 0.5 * (v[:, :2].min(axis=0) + v[:, :2].max(axis=0))
             return axis, float(v[:, 2].max()), float(np.hypot(*(v[:, :2] - axis).T).max())
@@ -169,7 +201,7 @@ def wall_nucleation(run_dir: str | os.PathLike, young: float = YOUNG) -> dict:
     from froth._froth import World
 
     run = _run(run_dir)
-    world = World(run_scene(run), threads=1)
+    world = World(_engine_scene(run), threads=1)
     dist, radii = [], []
     for f in frame_numbers(run, "bubbles"):
         c = _bubbles(run, f)
@@ -343,7 +375,7 @@ def cloud_under(run_dir: str | os.PathLike, solid: str, depth: float = 0.04) -> 
     beside it (the rest of the container's width at those heights, at least half the solid's
     width away), and their `ratio` (nan where the band beside it is empty of room)."""
     run = _run(run_dir)
-    scene = run_scene(run)
+    scene = _engine_scene(run)
     # The liquid's extent: the first container's inside as the scene gives it (its mesh adds
     # walls).
     tanks = [d for d in _scene(run).get("solid", []) if d.get("shape") == "container"]
