@@ -180,3 +180,21 @@ def test_names_of_bytes_that_are_not_utf8_are_refused_where_the_engine_reads_the
     # The same through a real command line, which gives Python the bytes.
     p = subprocess.run([sys.executable, "-m", "froth.cli", "verify", os.fsencode(odd)], capture_output=True)
     assert p.returncode == 2 and b"not UTF-8" in p.stdout and b"Traceback" not in p.stderr, p
+
+
+def test_output_into_a_closed_pipe_ends_quietly():
+    """`froth scenes | head -1`: the reader leaves before froth writes. froth said "froth:
+    Broken pipe" on stderr; it must stop without a word, with SIGPIPE's exit status, 141."""
+    import subprocess
+    import sys
+
+    for args in (["scenes"], ["--help"], ["run", "--help"]):
+        p = subprocess.Popen([sys.executable, "-m", "froth.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        p.stdout.close()  # before the interpreter has started: every write meets a closed pipe
+        err = p.stderr.read().decode()
+        rc = p.wait(timeout=60)
+        assert err == "", (args, err)
+        assert rc in (0, 141), (args, rc)
+    p = subprocess.Popen([sys.executable, "-m", "froth.cli", "scenes"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.close()
+    assert (p.wait(timeout=60), p.stderr.read()) == (141, b"")

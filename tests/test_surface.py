@@ -1,6 +1,7 @@
 """Liquid surfaces by splashsurf (`froth surface`): the mesh of a block of particles is a
 closed box of the block's volume; a run gets one mesh per frame, skipped when it exists."""
 
+from pathlib import Path
 import numpy as np
 
 from conftest import froth_cmd
@@ -113,3 +114,35 @@ def test_ale_preview_surfaces_to_frame_15_all_read_back(tmp_path):
     assert rc == 0, err
     v, t, n = read_mesh_ply(run / "surface_00015.ply", normals=True)
     assert len(t) > 1000 and np.allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-5)
+
+
+def _repeated_faces(t: np.ndarray) -> int:
+    _, count = np.unique(np.sort(t, axis=1), axis=0, return_counts=True)
+    return int((count > 1).sum())
+
+
+def test_no_surface_holds_two_faces_on_the_same_vertices():
+    """124 particles of the ale preview's frame 52 (physical preset, around (-22, -3, 63) mm),
+    where splashsurf's marching cubes and clean-up left a zero-volume pillow: two triangles on
+    one vertex triple, facing opposite ways. Blender dropped the pair on import. The surface
+    must hold no such pair and stay closed (every edge in exactly two faces)."""
+    x = np.load(Path(__file__).parent / "data" / "pillow_particles.npy").astype(np.float64)
+    v, t, n = reconstruct(x, 0.003)
+    assert len(t) > 3000
+    assert _repeated_faces(t) == 0
+    edges = np.sort(np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]]), axis=1)
+    _, valence = np.unique(edges, axis=0, return_counts=True)
+    assert (valence == 2).all()
+    assert len(v) == len(n) and np.unique(t).size == len(v)  # no vertex left without a face
+
+
+def test_duplicate_faces_removed_by_orientation():
+    from froth.surface import remove_duplicate_faces
+
+    v = np.eye(4, 3)
+    n = np.tile([0.0, 0.0, 1.0], (4, 1))
+    # A pillow (0 1 2 against 1 0 2), a face twice one way (1 2 3 and 2 3 1) and one alone.
+    t = np.array([[0, 1, 2], [1, 0, 2], [1, 2, 3], [2, 3, 1], [0, 2, 3]])
+    v2, t2, n2 = remove_duplicate_faces(v, t, n)
+    assert sorted(map(tuple, np.sort(t2, axis=1))) == [(0, 2, 3), (1, 2, 3)]
+    assert len(v2) == 4 and len(n2) == 4

@@ -222,3 +222,12 @@ def test_unfinished_writes_in_folders_of_the_user_are_theirs(copy_run):
     (run / "mine").mkdir()
     (run / "mine" / ".draft.partial").write_bytes(b"")
     assert verify(run) == (0, [f"{run}: ok"])
+
+
+def test_vtu_without_its_cell_count_is_reported(copy_run):
+    """A VTU frame must name its vertex cells: without NumberOfCells VTK and meshio refuse it
+    (froth's empty frames lacked it)."""
+    run = copy_run()
+    p = run / "liquid_00002.vtu"
+    p.write_text(p.read_text().replace(' NumberOfCells="27"', "", 1))
+    assert verify(run) == (2, [f"{p}: NumberOfCells None: froth writes one vertex cell a point (27)"])

@@ -238,6 +238,20 @@ def _safe_streams() -> None:
                 pass
 
 
+def _reader_gone() -> int:
+    """The reader of froth's output left (`froth scenes | head -1`): stop without a word, as a
+    Unix tool stopped by SIGPIPE does (exit 128 + 13). What is still buffered goes nowhere, so
+    that the interpreter's last flush does not fail again."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, io.UnsupportedOperation):  # not a file descriptor (in-process)
+        pass
+    return 141
+
+
 def _engine_args(args) -> None:
     """What the engine reads must be UTF-8 (a file name of other bytes comes as surrogate
     escapes): RunDirError naming the argument, not a UnicodeEncodeError from the bindings."""
@@ -373,6 +387,8 @@ def main(argv: list[str] | None = None) -> int:
     except _froth.SimulationError as e:
         print(f"froth: {e}", file=sys.stderr)
         return EXIT_SIM
+    except BrokenPipeError:
+        return _reader_gone()
     except OSError as e:
         print(f"froth: {_os_message(e)}", file=sys.stderr)
         return EXIT_IO

@@ -55,7 +55,43 @@ def reconstruct(x: np.ndarray, particle_radius: float) -> tuple[np.ndarray, np.n
     v = np.asarray(mesh.vertices, dtype=np.float64)
     t = np.asarray(mesh.triangles, dtype=np.int64)
     n = np.asarray(mesh_with_data.point_attributes["normals"], dtype=np.float64)
+    v, t, n = remove_duplicate_faces(v, t, n)
     return v, t, repair_normals(v, t, n)
+
+
+def remove_duplicate_faces(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The mesh without faces over the same three vertices. Marching cubes with splashsurf's
+    clean-up leaves, now and then, a zero-volume pillow: two triangles on one vertex triple,
+    facing opposite ways (the ale preview had one in frame 52 and two in frame 56), which
+    Blender drops on import and renderers shade as a speck. Each opposite pair goes (the rest of
+    the mesh stays closed: the pillow's edges belong to it alone); of faces repeated with one
+    orientation, one stays. Vertices no face uses any more go too."""
+    if len(t) == 0:
+        return v, t, n
+    key = np.sort(t, axis=1)
+    _, group, count = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    group = group.reshape(-1)
+    if (count == 1).all():
+        return v, t, n
+    # A face's orientation: whether its vertices are an even permutation of the sorted triple.
+    even = np.zeros(len(t), dtype=bool)
+    for shift in range(3):
+        even |= (np.roll(t, shift, axis=1) == key).all(axis=1)
+    keep = np.ones(len(t), dtype=bool)
+    for g in np.nonzero(count > 1)[0]:
+        faces = np.nonzero(group == g)[0]
+        up, down = faces[even[faces]], faces[~even[faces]]
+        pairs = min(len(up), len(down))
+        # Opposite faces cancel in pairs; of what is left (all one way), one stays.
+        left = np.concatenate([up[pairs:], down[pairs:]])
+        keep[faces] = False
+        if len(left):
+            keep[left[0]] = True
+    t = t[keep]
+    used = np.zeros(len(v), dtype=bool)
+    used[t.reshape(-1)] = True
+    index = np.cumsum(used) - 1
+    return v[used], index[t], n[used]
 
 
 def repair_normals(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> np.ndarray:

@@ -97,7 +97,8 @@ class RunDir:
 
 def read_vtu(path: Path) -> int:
     """The point count of a VTU frame froth wrote, checked: VTK XML of an unstructured grid whose
-    Points and PointData arrays hold NumberOfPoints values each (base64 binary or ASCII)."""
+    Points and PointData arrays hold NumberOfPoints values each (base64 binary or ASCII), with as
+    many vertex cells as points."""
     try:
         root = ET.parse(path).getroot()
     except IsADirectoryError:
@@ -142,6 +143,9 @@ def read_vtu(path: Path) -> int:
                 raise RunDirError(f"{path}: array {name}: {len(text.split())} values, {n} points of {comps} components need {want}")
         else:
             raise RunDirError(f"{path}: array {name}: format {a.get('format')!r}: froth writes binary or ascii")
+    if piece.get("NumberOfCells") != n_text:
+        # One vertex cell a point; without the attribute VTK's reader and meshio refuse the file.
+        raise RunDirError(f"{path}: NumberOfCells {piece.get('NumberOfCells')!r}: froth writes one vertex cell a point ({n})")
     return n
 
 

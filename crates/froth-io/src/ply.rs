@@ -53,10 +53,11 @@ pub fn ply_bytes(frame: &Frame) -> Vec<u8> {
         .map(|(name, unit, _)| format!("{name} {unit}"))
         .collect();
     let mut header = format!(
-        "ply\nformat binary_little_endian 1.0\ncomment froth liquid frame, SI units\n\
+        "ply\nformat binary_little_endian 1.0\ncomment froth {kind} frame, SI units\n\
          comment units: x y z m; {}\nelement vertex {n}\n\
          property float x\nproperty float y\nproperty float z\n",
-        units.join("; ")
+        units.join("; "),
+        kind = frame.kind,
     );
     for (name, _, d) in &frame.columns {
         assert_eq!(
@@ -118,5 +119,20 @@ mod tests {
         assert_eq!(x1, 3.0);
         let id0 = u32::from_le_bytes(b[end + 16..end + 20].try_into().unwrap());
         assert_eq!(id0, 7);
+    }
+
+    /// The header names what the frame holds: bubble frames said "froth liquid frame".
+    #[test]
+    fn the_header_names_the_frame_kind() {
+        let f = Frame {
+            kind: "bubbles",
+            positions: &[],
+            columns: vec![],
+        };
+        let text = String::from_utf8_lossy(&ply_bytes(&f)).to_string();
+        assert!(
+            text.contains("comment froth bubbles frame, SI units\n"),
+            "{text}"
+        );
     }
 }

@@ -57,7 +57,7 @@ pub fn vtu_bytes(frame: &Frame) -> Result<Vec<u8>, String> {
     let vtk = Vtk {
         version: Version::new((1, 0)),
         byte_order: ByteOrder::LittleEndian,
-        title: String::from("froth liquid frame"),
+        title: format!("froth {} frame", frame.kind),
         file_path: None,
         data: DataSet::inline(UnstructuredGridPiece {
             points: IOBuffer::F32(pts),
@@ -77,7 +77,25 @@ pub fn vtu_bytes(frame: &Frame) -> Result<Vec<u8>, String> {
     let mut out: Vec<u8> = Vec::new();
     vtk.write_xml(&mut out)
         .map_err(|e| format!("cannot encode VTU: {e}"))?;
+    if n == 0 {
+        out = with_zero_cells(out);
+    }
     Ok(out)
+}
+
+/// vtkio leaves `NumberOfCells` out of a piece without cells, and VTK's XML reader (so
+/// ParaView and pyvista) and meshio then refuse the file; an empty frame (no liquid poured
+/// yet, no bubble released yet) must read as zero points and zero cells.
+fn with_zero_cells(xml: Vec<u8>) -> Vec<u8> {
+    const POINTS: &[u8] = b"NumberOfPoints=\"0\"";
+    let has_cells = xml.windows(14).any(|w| w == b"NumberOfCells=");
+    match xml.windows(POINTS.len()).position(|w| w == POINTS) {
+        Some(at) if !has_cells => {
+            let end = at + POINTS.len();
+            [&xml[..end], b" NumberOfCells=\"0\"", &xml[end..]].concat()
+        }
+        _ => xml,
+    }
 }
 
 #[cfg(test)]
@@ -97,5 +115,20 @@ mod tests {
         let bytes = vtu_bytes(&f).unwrap();
         let s = String::from_utf8_lossy(&bytes);
         assert!(s.contains("UnstructuredGrid") && s.contains("velocity"));
+    }
+
+    /// An empty frame names its zero cells: without `NumberOfCells` VTK and meshio refuse it
+    /// (the ale's first frames, before the stream lands and the first bubble is released).
+    #[test]
+    fn an_empty_frame_has_zero_cells() {
+        let r: [f64; 0] = [];
+        let f = Frame {
+            kind: "bubbles",
+            positions: &[],
+            columns: vec![("radius", "m", ColumnData::F64(&r))],
+        };
+        let s = String::from_utf8(vtu_bytes(&f).unwrap()).unwrap();
+        assert!(s.contains(r#"NumberOfPoints="0" NumberOfCells="0""#), "{s}");
+        assert_eq!(s.matches("NumberOfCells").count(), 1);
     }
 }

@@ -82,26 +82,32 @@ impl Scene {
     fn to_toml(&self) -> String {
         self.inner.to_toml()
     }
+    /// The scene's name (its `name` field; empty if it has none).
     #[getter]
     fn name(&self) -> String {
         self.inner.scene.name.clone()
     }
+    /// The scene's one-line description.
     #[getter]
     fn description(&self) -> String {
         self.inner.scene.description.clone()
     }
+    /// Simulated time at which the run ends [s].
     #[getter]
     fn end_time(&self) -> f64 {
         self.inner.scene.simulation.end_time.si()
     }
+    /// Frames written per second of simulated time [1/s].
     #[getter]
     fn fps(&self) -> f64 {
         self.inner.scene.simulation.fps.si()
     }
+    /// Seed of every random generator of the run (0 to 2^64-1).
     #[getter]
     fn seed(&self) -> u64 {
         self.inner.scene.simulation.seed
     }
+    /// Frame file formats the run writes: "ply" and/or "vtk" (VTU).
     #[getter]
     fn formats(&self) -> Vec<String> {
         self.inner
@@ -120,6 +126,7 @@ impl Scene {
     fn checkpoint_every(&self) -> u32 {
         self.inner.scene.output.checkpoint_every
     }
+    /// The scene file this scene was read from.
     #[getter]
     fn path(&self) -> String {
         self.inner.path.display().to_string()
@@ -265,8 +272,8 @@ impl SolidSet {
 /// Reads and checks a scene file; raises SceneError listing every problem.
 #[pyfunction]
 #[pyo3(signature = (path, overrides = Vec::new(), preview = false))]
-fn load_scene(path: &str, overrides: Vec<(String, String)>, preview: bool) -> PyResult<Scene> {
-    froth_scene::load(&PathBuf::from(path), &overrides, preview)
+fn load_scene(path: PathBuf, overrides: Vec<(String, String)>, preview: bool) -> PyResult<Scene> {
+    froth_scene::load(&path, &overrides, preview)
         .map(|inner| Scene { inner })
         .map_err(|e| SceneError::new_err(e.to_string()))
 }
@@ -338,8 +345,13 @@ impl World {
     /// one written by another engine version or for another scene.
     #[staticmethod]
     #[pyo3(signature = (path, threads = 0, scene = None))]
-    fn load(py: Python<'_>, path: &str, threads: usize, scene: Option<&Scene>) -> PyResult<Self> {
-        let file = PathBuf::from(path);
+    fn load(
+        py: Python<'_>,
+        path: PathBuf,
+        threads: usize,
+        scene: Option<&Scene>,
+    ) -> PyResult<Self> {
+        let file = path;
         let (header, state) = checkpoint::read(&file).map_err(checkpoint_err)?;
         World::restored(py, &file, &header, state, threads, scene)
     }
@@ -352,11 +364,11 @@ impl World {
     #[allow(clippy::type_complexity)]
     fn resume(
         py: Python<'_>,
-        run_dir: &str,
+        run_dir: PathBuf,
         threads: usize,
         scene: Option<&Scene>,
     ) -> PyResult<(Option<Self>, Option<Py<PyAny>>, Vec<String>)> {
-        let (found, damaged) = py.detach(|| checkpoint::latest(&PathBuf::from(run_dir)));
+        let (found, damaged) = py.detach(|| checkpoint::latest(&run_dir));
         let damaged: Vec<String> = damaged.into_iter().map(|e| e.to_string()).collect();
         let Some((path, header, state)) = found else {
             return Ok((None, None, damaged));
@@ -368,12 +380,12 @@ impl World {
     }
 
     /// Saves the whole persistent state into the checkpoint file `path` (atomically).
-    fn save(&self, py: Python<'_>, path: &str) -> PyResult<()> {
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
         let state = self.inner.state();
         let times = vec![self.inner.time()];
         let header = checkpoint::header(&state, &self.scene, 0, times);
         let bytes = py.detach(|| checkpoint::encode(&header, &state));
-        froth_io::write_atomic(&PathBuf::from(path), &bytes).map_err(os_err)
+        froth_io::write_atomic(&path, &bytes).map_err(os_err)
     }
 
     /// Writes a checkpoint of this world after frame `frame` into the run directory
@@ -382,13 +394,13 @@ impl World {
     fn save_checkpoint(
         &self,
         py: Python<'_>,
-        run_dir: &str,
+        run_dir: PathBuf,
         frame: u64,
         frame_times: Vec<f64>,
     ) -> PyResult<String> {
         let state = self.inner.state();
         let header = checkpoint::header(&state, &self.scene, frame, frame_times);
-        py.detach(|| checkpoint::save(&PathBuf::from(run_dir), &header, &state))
+        py.detach(|| checkpoint::save(&run_dir, &header, &state))
             .map(|p| p.display().to_string())
             .map_err(os_err)
     }
@@ -410,34 +422,42 @@ impl World {
     fn threads(&self) -> usize {
         self.inner.threads()
     }
+    /// Simulated time [s].
     #[getter]
     fn time(&self) -> f64 {
         self.inner.time()
     }
+    /// Time steps taken so far.
     #[getter]
     fn steps(&self) -> u64 {
         self.inner.counters().steps
     }
+    /// Liquid particles now.
     #[getter]
     fn n_liquid(&self) -> usize {
         self.inner.n_liquid()
     }
+    /// Liquid particles emitters have added so far.
     #[getter]
     fn emitted(&self) -> u64 {
         self.inner.counters().emitted
     }
+    /// Liquid particles removed so far (left the domain).
     #[getter]
     fn removed(&self) -> u64 {
         self.inner.counters().removed
     }
+    /// The last time step taken [s].
     #[getter]
     fn last_dt(&self) -> f64 {
         self.inner.counters().last_dt
     }
+    /// The last step's mean density error after its pressure solve (fraction of the rest density).
     #[getter]
     fn density_error(&self) -> f64 {
         self.inner.counters().density_error
     }
+    /// The largest mean density error of any step so far (fraction of the rest density).
     #[getter]
     fn worst_density_error(&self) -> f64 {
         self.inner.counters().worst_density_error
@@ -447,10 +467,12 @@ impl World {
     fn steps_over_tolerance(&self) -> u64 {
         self.inner.counters().steps_over_tolerance
     }
+    /// Pressure-solve iterations of the last step.
     #[getter]
     fn density_iterations(&self) -> usize {
         self.inner.counters().density_iterations
     }
+    /// Divergence-solve iterations of the last step.
     #[getter]
     fn divergence_iterations(&self) -> usize {
         self.inner.counters().divergence_iterations
@@ -460,10 +482,12 @@ impl World {
     fn particle_mass(&self) -> f64 {
         self.inner.particle_mass()
     }
+    /// Radius of a liquid particle [m] (half the particle spacing).
     #[getter]
     fn particle_radius(&self) -> f64 {
         self.inner.params().liquid.particle_radius
     }
+    /// The liquid's rest density [kg/m^3].
     #[getter]
     fn rest_density(&self) -> f64 {
         self.inner.params().liquid.rest_density
@@ -555,6 +579,7 @@ impl World {
     fn has_bubbles(&self) -> bool {
         self.inner.params().bubbles.is_some()
     }
+    /// Bubbles now (wet and dry).
     #[getter]
     fn n_bubbles(&self) -> usize {
         self.inner.bubbles().len()
@@ -579,6 +604,7 @@ impl World {
     fn bubble_films<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.inner.bubbles().film.clone().into_pyarray(py)
     }
+    /// Stable bubble ids (uint64).
     fn bubble_ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
         self.inner.bubbles().id.clone().into_pyarray(py)
     }
@@ -591,42 +617,47 @@ impl World {
         self.inner.bubbles().age.clone().into_pyarray(py)
     }
     /// Adds a bubble of radius `radius` [m] at `position` [m] inside the domain (for tests and
-    /// scripted scenes); returns its id.
-    #[pyo3(signature = (position, radius, velocity = [0.0, 0.0, 0.0], dry = false))]
+    /// scripted scenes), moving at `velocity` [m/s] (None: at rest), wet or `dry`; returns its
+    /// id.
+    #[pyo3(signature = (position, radius, velocity = None, dry = false))]
     fn add_bubble(
         &mut self,
         position: [f64; 3],
         radius: f64,
-        velocity: [f64; 3],
+        velocity: Option<[f64; 3]>,
         dry: bool,
     ) -> PyResult<u64> {
         self.inner
             .add_bubble(
                 glam::DVec3::from_array(position),
-                glam::DVec3::from_array(velocity),
+                glam::DVec3::from_array(velocity.unwrap_or([0.0; 3])),
                 radius,
                 dry,
             )
             .map_err(py_err)
     }
+    /// Nucleation sites on the solids.
     #[getter]
     fn n_sites(&self) -> usize {
         self.inner.sites().len()
     }
-    /// Gas in bubbles, at nucleation sites, released to the air, and all gas accounted for
-    /// [m^3 at 1 atm]; `gas_total` equals `gas_initial + gas_emitted`.
+    /// Gas in bubbles [m^3 at 1 atm].
     #[getter]
     fn gas_in_bubbles(&self) -> f64 {
         self.inner.gas_in_bubbles()
     }
+    /// Gas collected at nucleation sites, not yet released as bubbles [m^3 at 1 atm].
     #[getter]
     fn gas_at_sites(&self) -> f64 {
         self.inner.gas_at_sites()
     }
+    /// Gas released to the air so far by bursting and escaping bubbles [m^3 at 1 atm].
     #[getter]
     fn gas_released(&self) -> f64 {
         self.inner.counters().gas_released
     }
+    /// All gas accounted for: dissolved, in bubbles, at sites, released and removed [m^3 at
+    /// 1 atm]; it equals `gas_initial + gas_emitted` (conservation, to rounding).
     #[getter]
     fn gas_total(&self) -> f64 {
         self.inner.gas_total()
@@ -644,6 +675,7 @@ impl World {
         .into_iter()
         .collect()
     }
+    /// Gas the scene started with, dissolved and in bubbles [m^3 at 1 atm].
     #[getter]
     fn gas_initial(&self) -> f64 {
         self.inner.counters().gas_initial
@@ -810,7 +842,7 @@ impl World {
     fn write_frame(
         &mut self,
         py: Python<'_>,
-        directory: &str,
+        directory: PathBuf,
         index: usize,
         formats: Vec<String>,
     ) -> PyResult<Vec<String>> {
@@ -823,7 +855,7 @@ impl World {
             })
             .collect::<PyResult<Vec<_>>>()?;
         let w = &mut self.inner;
-        let dir = PathBuf::from(directory);
+        let dir = directory;
         py.detach(|| froth_io::frames::write_frame(w, &dir, index, &fmts))
             .map(|v| v.into_iter().map(|p| p.display().to_string()).collect())
             .map_err(os_err)
@@ -863,9 +895,9 @@ impl World {
 /// n_bubbles, engine, scene), its checksum and state checked; raises CheckpointError naming
 /// what is wrong.
 #[pyfunction]
-fn checkpoint_header(py: Python<'_>, path: &str) -> PyResult<Py<PyAny>> {
+fn checkpoint_header(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
     let (h, _) = py
-        .detach(|| checkpoint::read(&PathBuf::from(path)))
+        .detach(|| checkpoint::read(&path))
         .map_err(checkpoint_err)?;
     Ok(header_dict(py, h)?.into_any().unbind())
 }
@@ -892,14 +924,14 @@ fn engine_id() -> String {
 
 /// Writes a ParaView .pvd collection of (time, file) entries atomically.
 #[pyfunction]
-fn write_pvd(path: &str, entries: Vec<(f64, String)>) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), &froth_io::pvd_bytes(&entries)).map_err(os_err)
+fn write_pvd(path: PathBuf, entries: Vec<(f64, String)>) -> PyResult<()> {
+    froth_io::write_atomic(&path, &froth_io::pvd_bytes(&entries)).map_err(os_err)
 }
 
 /// Writes bytes to a file atomically (temporary file, then rename).
 #[pyfunction]
-fn write_atomic(path: &str, data: &[u8]) -> PyResult<()> {
-    froth_io::write_atomic(&PathBuf::from(path), data).map_err(os_err)
+fn write_atomic(path: PathBuf, data: &[u8]) -> PyResult<()> {
+    froth_io::write_atomic(&path, data).map_err(os_err)
 }
 
 #[pymodule]
