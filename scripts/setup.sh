@@ -10,15 +10,22 @@ if [ ! -x .venv/bin/python ]; then
   "$PY" -m venv .venv
 fi
 .venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet "maturin>=1.16,<2" "numpy>=1.24" "tqdm>=4.66" "pytest>=8" "hypothesis>=6.100" "matplotlib>=3.8" "pysplashsurf==0.14.1.0" \
-  "mitsuba==3.9.1" "imageio-ffmpeg==0.8.2" "pillow>=10"
-# What the tests read froth's files and check its stubs with: the readers of a pipeline
-# (meshio, VTK through pyvista, plyfile, trimesh), usd-core and mypy's stubtest.
-.venv/bin/python -m pip install --quiet "meshio==5.3.5" "plyfile==1.1.5" "trimesh==5.2.5" "pyvista==0.49.3" "vtk==9.7.2" \
-  "usd-core==26.11" "mypy==2.5.0"
-# Blender as a module, for Cycles, froth's default renderer. bpy 5.0.1 needs Python 3.11 and
-# asks for numpy<2, which the rest of froth needs at 2: it goes in without its dependencies,
-# none of which rendering uses (only Blender's audio module fails to load under NumPy 2).
+# Everything pyproject.toml names: the core (numpy, tqdm), every extra (plot, render, usd,
+# cluster) and the test tools: what the tests read froth's files and check its stubs and wheel
+# with (the readers of a pipeline: meshio, VTK through pyvista, plyfile, trimesh; usd-core, mypy's
+# stubtest, auditwheel). Blender's module goes in below, froth itself last.
+REQS=$(.venv/bin/python - <<'EOF'
+import tomllib
+p = tomllib.load(open("pyproject.toml", "rb"))["project"]
+reqs = p["dependencies"] + [r for extra in p["optional-dependencies"].values() for r in extra]
+print("\n".join(r for r in dict.fromkeys(reqs) if not r.startswith(("froth", "bpy"))))
+EOF
+)
+.venv/bin/python -m pip install --quiet "maturin>=1.16,<2" "vtk==9.7.2" -r <(printf '%s\n' "$REQS")
+# Blender as a module, for Cycles, froth's default renderer (the blender extra). bpy 5.0.1 needs
+# Python 3.11 and asks for numpy<2 (`pip install 'froth[blender]'` resolves to NumPy 1.26); here it
+# goes in without its dependencies beside NumPy 2, none of them used in rendering (only Blender's
+# audio module fails to load under NumPy 2).
 if .venv/bin/python -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
   .venv/bin/python -m pip install --quiet --no-deps "bpy==5.0.1"
 else

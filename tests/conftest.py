@@ -99,3 +99,16 @@ def copy_run(tiny_run, tmp_path):
         return dst
 
     return _copy
+
+
+@pytest.fixture(scope="session")
+def early_ale(tmp_path_factory):
+    """The ale preview's first 0.4 s with every frame's surface: 13 frames, its first liquid
+    and bubble frames empty (the stream has not landed, no bubble is released yet). Shared by
+    the readers' and Blender's tests, which add files to it (a stage, a .blend) but change none."""
+    run = tmp_path_factory.mktemp("early") / "ale"
+    rc, _, err = froth_cmd("run", "ale", "--preview", "--until", "0.4", "--out", run, "--quiet")
+    assert rc == 0, err
+    rc, _, err = froth_cmd("surface", run, "--quiet")
+    assert rc == 0, err
+    return run

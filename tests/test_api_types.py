@@ -77,3 +77,20 @@ def test_paths_may_be_path_objects(tmp_path):
     assert [Path(w).name for w in written] == ["liquid_00000.ply"]
     _froth.write_atomic(tmp_path / "x.bin", b"abc")
     assert (tmp_path / "x.bin").read_bytes() == b"abc"
+
+
+def test_the_python_api_is_documented():
+    """Every public name of `froth` and every public member of its classes has a docstring."""
+    missing = []
+    for name in froth.__all__:
+        obj = getattr(froth, name)
+        if not (getattr(obj, "__doc__", None) or "").strip():
+            missing.append(name)
+        if inspect.isclass(obj) and obj.__module__.startswith("froth."):
+            for member, value in vars(obj).items():
+                if member.startswith("_") or not (callable(value) or isinstance(value, (property, classmethod, staticmethod))):
+                    continue
+                fn = value.fget if isinstance(value, property) else getattr(value, "__func__", value)
+                if not (getattr(fn, "__doc__", None) or "").strip():
+                    missing.append(f"{name}.{member}")
+    assert missing == []

@@ -198,3 +198,15 @@ def test_output_into_a_closed_pipe_ends_quietly():
     p = subprocess.Popen([sys.executable, "-m", "froth.cli", "scenes"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     p.stdout.close()
     assert (p.wait(timeout=60), p.stderr.read()) == (141, b"")
+
+
+def test_a_folder_named_like_a_shipped_scene_does_not_hide_it(tmp_path, monkeypatch):
+    """`froth run ale` in a directory holding an `ale/` folder (an earlier run's output) took the
+    folder for the scene file and failed; the shipped scene is meant."""
+    from froth.scenes_index import SCENES_DIR, scene_path
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ale").mkdir()
+    assert scene_path("ale") == SCENES_DIR / "ale.toml"
+    (tmp_path / "mine").write_text("")  # a file of that name is the user's own scene file
+    assert str(scene_path("mine")) == "mine"

@@ -185,7 +185,7 @@ def options(pairs):
 # Names that would start real work: a shipped scene simulates at full resolution, a bare
 # `bench` benchmarks for minutes.
 SHIPPED = set(shipped_scenes())
-COMMANDS = {"run", "scenes", "surface", "plot", "measure", "render", "video", "check", "verify", "bench"}
+COMMANDS = {"run", "scenes", "surface", "plot", "measure", "render", "video", "check", "verify", "bench", "export"}
 
 
 def argv_strategy(pl):
@@ -225,6 +225,8 @@ def argv_strategy(pl):
     video = st.tuples(run_dir, options([("--layer", text | st.just("liquid")), ("--camera", text), ("--render-dir", run_dir),
                                         ("--out", out), ("--fps", number)])).map(lambda t: ["video", t[0], *t[1]])
     verify = run_dir.map(lambda d: ["verify", d])
+    usd = st.one_of(out, text, st.sampled_from([str(pl.root / "outs" / "s.usda"), str(pl.root / "outs" / "s.usdz")]))
+    export = st.tuples(run_dir, options([("--usd", usd), ("--frames", frames)])).map(lambda t: ["export", t[0], "--quiet", *t[1]])
     # bench: either profiling the tiny scene for 0.01 s, or the benchmark with one bad value at least.
     bench_scene = st.tuples(options([("--every", number), ("--threads", safe_threads), ("--json", out),
                                      ("--until", invalid_seconds | st.just("0.01"))]), flags(["--preview"])).map(
@@ -237,7 +239,8 @@ def argv_strategy(pl):
                             bad_bench, flags(["--no-peer", "--preview"])).map(lambda t: ["bench", *t[0], *t[2], *t[1]])
     listing = st.lists(text, max_size=2).map(lambda xs: ["scenes", *xs])
     nonsense = st.lists(text.filter(lambda s: s.strip() not in SHIPPED | COMMANDS), max_size=3)
-    return st.one_of(run, check, surface, plot, measure, render, video, verify, st.one_of(bench_scene, bench_sizes).map(list),
+    return st.one_of(run, check, surface, plot, measure, render, video, verify, export,
+                     st.one_of(bench_scene, bench_sizes).map(list),
                      st.one_of(listing, nonsense).map(list))
 
 

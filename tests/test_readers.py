@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import froth_cmd
 
 meshio = pytest.importorskip("meshio")
 plyfile = pytest.importorskip("plyfile")
@@ -22,28 +21,24 @@ trimesh = pytest.importorskip("trimesh")
 pv = pytest.importorskip("pyvista")
 
 
-@pytest.fixture(scope="module")
-def early_ale(tmp_path_factory):
-    run = tmp_path_factory.mktemp("readers") / "ale"
-    rc, _, err = froth_cmd("run", "ale", "--preview", "--until", "0.4", "--out", run, "--quiet")
-    assert rc == 0, err
-    rc, _, err = froth_cmd("surface", run, "--quiet")
-    assert rc == 0, err
-    return run
+def _is_mesh(name: str) -> bool:
+    """A triangle mesh (a surface, the glass), not a point frame."""
+    return name.startswith(("surface", "solid"))
 
 
 def _counts(run: Path) -> dict[str, int]:
-    """Points (or, for a surface, faces) of each file, from its own PLY header."""
+    """Points (or, for a mesh, faces) of each file, from its own PLY header."""
     out = {}
     for p in sorted(run.glob("*.ply")):
         header = p.read_bytes().split(b"end_header\n")[0].decode()
         sizes = {l.split()[1]: int(l.split()[2]) for l in header.splitlines() if l.startswith("element ")}
-        out[p.name] = sizes.get("face", sizes["vertex"]) if p.name.startswith("surface") else sizes["vertex"]
+        out[p.name] = sizes.get("face", sizes["vertex"]) if _is_mesh(p.name) else sizes["vertex"]
     return out
 
 
 def test_the_run_has_empty_frames_of_both_kinds(early_ale):
     counts = _counts(early_ale)
+    assert counts["solid_mug.ply"] == 1024  # the glass, once: it does not move
     assert counts["liquid_00000.ply"] == 0 and counts["bubbles_00000.ply"] == 0
     assert counts["surface_00000.ply"] == 0
     assert counts["liquid_00012.ply"] > 300 and counts["bubbles_00012.ply"] > 100
@@ -52,9 +47,14 @@ def test_the_run_has_empty_frames_of_both_kinds(early_ale):
 
 def test_vtu_frames_read_in_meshio_and_vtk(early_ale):
     vtus = sorted(early_ale.glob("*.vtu"))
-    assert len(vtus) == 26
+    assert len(vtus) == 27  # 13 frames of the liquid and the bubbles, and the glass
+    glass = pv.read(early_ale / "solid_mug.vtu")
+    assert (glass.n_points, glass.n_cells) == (1280, 1024) and set(glass.celltypes) == {5}  # triangles
+    assert len(meshio.read(early_ale / "solid_mug.vtu").cells_dict["triangle"]) == 1024
     ply = _counts(early_ale)
     for p in vtus:
+        if p.name.startswith("solid"):
+            continue
         n = ply[p.with_suffix(".ply").name]
         if n:
             m = meshio.read(p)
@@ -81,6 +81,11 @@ def test_pvd_collections_read_in_vtk(early_ale):
         assert len(reader.time_values) == 13
         reader.set_active_time_point(12)
         assert reader.read()[0].n_points == _counts(early_ale)[f"{kind}_00012.ply"]
+    # The glass at every frame's time, though written once.
+    reader = pv.get_reader(early_ale / "solid_mug.pvd")
+    assert len(reader.time_values) == 13
+    reader.set_active_time_point(12)
+    assert reader.read()[0].n_cells == 1024
 
 
 def test_ply_frames_read_in_plyfile_meshio_and_trimesh(early_ale):
@@ -88,7 +93,7 @@ def test_ply_frames_read_in_plyfile_meshio_and_trimesh(early_ale):
     for p in sorted(early_ale.glob("*.ply")):
         n = counts[p.name]
         d = plyfile.PlyData.read(p)
-        if p.name.startswith("surface"):
+        if _is_mesh(p.name):
             assert len(d["face"]) == n, p.name
             mesh = trimesh.load(p, process=False)
             # trimesh gives an empty scene for a file without vertices.
@@ -126,7 +131,7 @@ def test_ply_frames_read_in_blender_with_every_face(early_ale):
     dropped a surface's pillow pair, two faces on one vertex triple, before they were removed)."""
     pytest.importorskip("bpy")
     names = ["liquid_00000.ply", "bubbles_00000.ply", "liquid_00012.ply", "bubbles_00012.ply",
-             "surface_00006.ply", "surface_00012.ply"]
+             "surface_00006.ply", "surface_00012.ply", "solid_mug.ply"]
     p = subprocess.run([sys.executable, "-c", BLENDER_IMPORT, *[str(early_ale / n) for n in names]],
                        capture_output=True, text=True, timeout=300)
     line = [l for l in p.stdout.splitlines() if l.startswith("COUNTS")]
@@ -138,7 +143,7 @@ def test_ply_frames_read_in_blender_with_every_face(early_ale):
             # Blender's PLY importer refuses a file without vertices, by its own check (a USD
             # stage, `froth export --usd`, carries the empty frames into Blender).
             assert got[n] == "Error: PLY Importer: failed importing, no vertices", (n, got[n])
-        elif n.startswith("surface"):
+        elif _is_mesh(n):
             assert got[n][1] == counts[n], (n, got[n])
         else:
             assert got[n][0] == counts[n], (n, got[n])

@@ -284,10 +284,11 @@ EARLIER = [  # every kind of file froth derives from a run, by its name
     "render-top/glass/00000.png", "plots/summary.png", "plots/head.png", "plots/.gas_budget.png.partial",
     "composite.mp4", "bubbles-top.mp4", ".composite.partial.mp4", ".liquid_00009.ply.partial",
     "liquid_00009.ply", "bubbles_00009.vtu", "checkpoints/00001.ckpt", "checkpoints/deep/x",
+    "solid_solid0_00004.ply",  # a mesh of the earlier run's solid (its scene.toml names it)
 ]
 USERS = [  # files froth did not write: never removed
     "notes.txt", "render/my notes.txt", "plots/mine.png", "holiday.mp4", "surface_final.ply",
-    "render-top/glass/sketch.jpg", "liquid_final.ply",
+    "render-top/glass/sketch.jpg", "liquid_final.ply", "solid_final.ply", "solid_glass.vtu",
 ]
 
 
@@ -308,12 +309,12 @@ def test_rerun_removes_every_output_of_the_earlier_run_and_only_those(copy_run):
     assert sorted(p.name for p in (run / "checkpoints").iterdir()) == ["frame_00000.ckpt", "frame_00001.ckpt"]
     assert not (run / "render-top" / "settings.json").exists()
     assert not (run / "render" / "composite").exists(), "an emptied layer folder goes"
-    assert "removed the outputs of an earlier run (17 frame files, 2 surfaces, 6 renders, 3 plots, 2 videos, " \
+    assert "removed the outputs of an earlier run (17 frame files, 2 surfaces, 4 solid meshes, 6 renders, 3 plots, 2 videos, " \
            "2 unfinished writes, checkpoints/)" in err, err
     # The new run's frames are all there is: 2 frames of 0.05 s.
     assert sorted(p.name for p in run.glob("liquid_*.ply")) == ["liquid_00000.ply", "liquid_00001.ply", "liquid_final.ply"]
     rc, _, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
-    assert rc == 0 and "removed the outputs of an earlier run (11 frame files, checkpoints/)" in err, err
+    assert rc == 0 and "removed the outputs of an earlier run (11 frame files, 3 solid meshes, checkpoints/)" in err, err
     fresh = run.parent / "fresh"
     rc, _, err = froth_main("run", scene, "--out", fresh, "--until", "0.05", "--quiet")
     assert rc == 0 and "removed" not in err, err

@@ -21,6 +21,50 @@ U64_MAX = 2**64 - 1
 MAX_THREADS = 1024
 MAX_TIMES = 12
 
+# What a command imports beyond the core install (numpy, tqdm), and the extra of pyproject.toml
+# that brings each module: with only the core, such a command says what to install before it
+# starts (exit 2, as for a missing bpy or Mitsuba before), never a traceback.
+EXTRA_OF = {"matplotlib": "plot", "mitsuba": "render", "drjit": "render", "pysplashsurf": "render",
+            "imageio_ffmpeg": "render", "PIL": "render", "bpy": "blender", "pxr": "usd", "dask": "cluster",
+            "distributed": "cluster"}
+
+
+def _needs(args) -> list[str]:
+    """The modules beyond the core that the command of `args` imports."""
+    if args.command == "render":  # surfaces made on the way, Mitsuba's inside test, PNGs; Cycles by default
+        return ["mitsuba", "pysplashsurf", "PIL"] + (["bpy"] if (args.renderer or "cycles") == "cycles" else [])
+    return {"surface": ["pysplashsurf"], "video": ["imageio_ffmpeg", "PIL"], "plot": ["matplotlib"],
+            "validate": ["matplotlib"], "export": ["pxr"], "blender": ["bpy", "pxr", "PIL"], "wedge": ["distributed", "matplotlib", "PIL"],
+            "bench": ["matplotlib"] if getattr(args, "plot", None) else []}.get(args.command, [])
+
+
+def _extra_message(command: str, modules: list[str]) -> str:
+    """What `froth COMMAND` needs that is not installed here (`modules`), and how to install it."""
+    if "matplotlib" in modules:  # the plot extra's matplotlib brings Pillow too
+        modules = [m for m in modules if m != "PIL"]
+    extras = list(dict.fromkeys(EXTRA_OF[m] for m in modules))
+    then = "pip install 'froth[render]' and " if "render" in extras else ""
+    if "blender" in extras:
+        extras = [e for e in extras if e != "render"]  # the blender extra brings the render extra
+        if sys.version_info[:2] != (3, 11):
+            v = ".".join(map(str, sys.version_info[:2]))
+            what = ": Cycles, the default renderer, needs" if command == "render" else " needs"
+            return (f"froth {command}{what} Blender's bpy 5.0.1, which needs Python 3.11 (this is {v})"
+                    + (f": {then}render with --renderer mitsuba" if command == "render" else ""))
+        if command == "render":
+            return (f"froth render: Cycles, the default renderer, needs Blender's bpy 5.0.1: pip install 'froth[blender]' "
+                    f"(the blender extra; it brings the render extra too), or {then}render with --renderer mitsuba")
+    names = extras[0] if len(extras) == 1 else ", ".join(extras[:-1]) + " and " + extras[-1]
+    return (f"froth {command} needs the {names} extra{'s' if len(extras) > 1 else ''}: "
+            f"pip install 'froth[{','.join(extras)}]'")
+
+
+def _missing(args) -> str | None:
+    import importlib.util
+
+    gone = [m for m in _needs(args) if importlib.util.find_spec(m) is None]
+    return _extra_message(args.command, gone) if gone else None
+
 
 def _kv(s: str) -> tuple[str, str]:
     if "=" not in s:
@@ -134,6 +178,25 @@ def parser() -> argparse.ArgumentParser:
 
     sub.add_parser("scenes", help="list the shipped scenes")
 
+    wd = sub.add_parser("wedge", help="run the variants of a scene (the cross product of --vary) on a Dask cluster, with "
+                                      "wedge.csv, a contact sheet and plots (docs/cluster.md)")
+    wd.add_argument("scene", type=_text("a scene name or file"), help="a shipped scene name or a scene file")
+    wd.add_argument("--vary", action="append", default=[], type=_text("NAME=V1,V2,..."), metavar="NAME=V1,V2,...",
+                    help="a parameter by its dotted name and its values (units as in --set; commas inside [...] stay)")
+    wd.add_argument("--out", type=path, required=True, help="the wedge's directory: a run directory per variant")
+    wd.add_argument("--preview", action="store_true", help="the scene's preview resolution")
+    wd.add_argument("--until", type=seconds, help="simulate until this time [s], (0, 1e6]")
+    wd.add_argument("--set", dest="sets", type=_kv, action="append", default=[], metavar="KEY=VALUE",
+                    help="a parameter fixed for every variant")
+    wd.add_argument("--seed", type=_whole(0, U64_MAX, "(a 64-bit seed)"), help="seed of every random generator")
+    wd.add_argument("--scheduler", type=_text("a scheduler address"),
+                    help="a Dask scheduler's address (tcp://HOST:8786); default: a local cluster on this machine")
+    wd.add_argument("--workers", type=_whole(1, 4096, "workers"), help="the local cluster's worker processes (default 1)")
+    wd.add_argument("--threads-per-run", type=threads, help="each run's threads (default: this machine's cores / workers)")
+    wd.add_argument("--render", action="store_true", help="render each variant's last frame (preview composite) for the sheet")
+    wd.add_argument("--gather", action="store_true", help="copy each variant's files back through Dask (no shared filesystem)")
+    wd.add_argument("--quiet", action="store_true", help="no progress bar")
+
     sf = sub.add_parser("surface", help="reconstruct the liquid's surface mesh of every frame (splashsurf)")
     sf.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
     sf.add_argument("--frames", type=frames, help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
@@ -178,6 +241,24 @@ def parser() -> argparse.ArgumentParser:
     vd.add_argument("--out", type=path, help="the MP4 file (default: RUN_DIR/LAYER.mp4)")
     vd.add_argument("--fps", type=_number(MIN_FPS, MAX_FPS, "frames per second", low_open=False),
                     help=f"frame rate, {MIN_FPS:g} to {MAX_FPS:g} (default: the scene's simulation.fps)")
+
+    ex = sub.add_parser("export", help="a run directory as one USD stage: liquid, bubbles, surface and solids over time (docs/pipelines.md)")
+    ex.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
+    ex.add_argument("--usd", type=path, metavar="FILE", help="the stage to write: .usdc (binary), .usda (text) or .usd (default: RUN_DIR/stage.usdc)")
+    ex.add_argument("--frames", type=frames, help="A:B (inclusive), A:B:STEP, one frame number, or a comma list of these; default: all")
+    ex.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    bl = sub.add_parser("blender", help="a run as a ready-to-render Blender scene (.blend): beer, bubbles instanced on points, "
+                                        "foam, glass, camera and lights, streamed from its USD stage (docs/pipelines.md)")
+    bl.add_argument("run_dir", type=path, help="a run directory written by `froth run`")
+    bl.add_argument("--out", type=path, metavar="FILE.blend", help="the Blender file (default: RUN_DIR/scene.blend)")
+    bl.add_argument("--render", type=_whole(0, 10**7, "a frame number"), metavar="FRAME",
+                    help="also render this frame with Cycles, to blender_NNNNN.png beside the .blend")
+    bl.add_argument("--camera", type=_text("a camera name"), help="a [[render.camera]] of the scene (default: its first)")
+    bl.add_argument("--look", choices=["ale", "stout", "champagne", "water"], help="materials (default: the scene's render.look)")
+    bl.add_argument("--size", type=_text("N or WxH pixels"), help="of --render's image: N (the longer side of a 4:5 portrait, default 480) or WxH")
+    bl.add_argument("--spp", type=_whole(1, 65536, "samples per pixel"), default=16, help="of --render's image (default 16, denoised)")
+    bl.add_argument("--quiet", action="store_true", help="no progress bar (the stage's export)")
 
     c = sub.add_parser("check", help="check a scene file and print every problem")
     c.add_argument("scene", type=_text("a scene name or file"))
@@ -273,6 +354,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"froth: argument {i + 1} ({a!r}) holds a NUL character; no file or value can", file=sys.stderr)
             return EXIT_SCENE
     args = parser().parse_args(argv)
+    missing = _missing(args)
+    if missing:
+        print(missing, file=sys.stderr)
+        return EXIT_SCENE
     from froth import _froth
     from froth.frames import RunDirError
     from froth.run import ResumeError
@@ -329,6 +414,18 @@ def main(argv: list[str] | None = None) -> int:
             where = done[0].parents[1] if done else (args.out or args.run_dir)
             print(f"froth: {len(done)} images written to {where}")
             return 0
+        if args.command == "blender":
+            from froth.blender import build_blend
+
+            blend, image = build_blend(args.run_dir, args.out, args.render, camera=args.camera, look=args.look,
+                                       size=args.size, spp=args.spp, progress=not args.quiet)
+            print(f"froth: {blend}" + (f" and {image}" if image else ""))
+            return 0
+        if args.command == "export":
+            from froth.usd import export_usd
+
+            print(f"froth: {export_usd(args.run_dir, args.usd, args.frames, progress=not args.quiet)}")
+            return 0
         if args.command == "video":
             from froth.video import video
 
@@ -368,6 +465,8 @@ def main(argv: list[str] | None = None) -> int:
             return 1 if bad else 0
         if args.command == "run":
             return _run(args)
+        if args.command == "wedge":
+            return _wedge(args)
         if args.command == "bench":
             from froth.bench import main as bench_main
 
@@ -387,6 +486,12 @@ def main(argv: list[str] | None = None) -> int:
     except _froth.SimulationError as e:
         print(f"froth: {e}", file=sys.stderr)
         return EXIT_SIM
+    except ModuleNotFoundError as e:  # an extra's module that _needs does not list
+        top = (e.name or "").split(".")[0]
+        if top not in EXTRA_OF:
+            raise
+        print(_extra_message(args.command, [top]), file=sys.stderr)
+        return EXIT_SCENE
     except BrokenPipeError:
         return _reader_gone()
     except OSError as e:
@@ -396,6 +501,27 @@ def main(argv: list[str] | None = None) -> int:
         print("froth: interrupted", file=sys.stderr)
         return 130
     return 0
+
+
+def _wedge(args) -> int:
+    """`froth wedge`: the table's summary on stdout, a line per variant."""
+    from froth.wedge import WedgeError, parse_vary, wedge
+
+    try:
+        vary = dict(parse_vary(v) for v in args.vary)
+        table = wedge(args.scene, vary, args.out, preview=args.preview, until=args.until, sets=args.sets, seed=args.seed,
+                      scheduler=args.scheduler, workers=args.workers, threads_per_run=args.threads_per_run,
+                      render=args.render, gather=args.gather, progress=not args.quiet)
+    except WedgeError as e:
+        print(f"froth: {e}", file=sys.stderr)
+        return EXIT_SCENE
+    rows = table.to_dict("records") if hasattr(table, "to_dict") else table
+    for r in rows:
+        print(f"{r['variant']}: {r['status']}" + (f" ({r['error']})" if r.get("error") else
+                                                 f", {r['bubbles_created']} bubbles, head {1e3 * r['head_height']:.1f} mm"))
+    bad = sum(r["status"] != "done" for r in rows)
+    print(f"froth: {len(rows) - bad} of {len(rows)} variants done -> {args.out}/wedge.csv, contact_sheet.png")
+    return EXIT_SIM if bad else 0
 
 
 def _run(args) -> int:

@@ -80,7 +80,7 @@ def _bpy():
                 err = e
         if err is not None:
             raise RenderError(f"the Cycles renderer needs Blender's bpy 5.0.1, which needs Python 3.11 ({err}; {log.tail()}); "
-                              "run scripts/setup.sh, or render with --renderer mitsuba") from None
+                              "pip install 'froth[blender]', run scripts/setup.sh, or render with --renderer mitsuba") from None
         _BPY = bpy
     return _BPY
 
@@ -659,27 +659,29 @@ def render_frame(frame: FrameData, look: Look, cam: Camera, paths: dict, size: t
         _set_contact(bpy.data.materials, {"liquid", "glass"} <= want)
         # Layers: the world lights them but is not seen (a transparent background).
         sc.render.film_transparent = layer != "composite"
-        path = Path(path)
-        # Blender writes its PNG to a scratch file, and says "Saved" even when the disk or a
-        # file-size limit cut it short: the image is read back whole and written to its place by
-        # froth (`write_atomic`: a failure there is an error naming the file, and nothing half
-        # written is left).
-        tmp = Path(scratch) / f"cycles_{layer}.png"
-        sc.render.filepath = str(tmp)
-        with _quiet() as log:
-            try:
-                bpy.ops.render.render(write_still=True)
-                err = None
-            except RuntimeError as e:
-                err = e
-        if err is not None:
-            raise RenderError(f"Cycles could not render {path}: {err} ({log.tail()})") from None
-        data = _whole_png(tmp, size)
-        tmp.unlink(missing_ok=True)
-        if data is None:
-            raise OSError(f"cannot write {path}: Cycles could not write its image whole (into {tmp.parent}: a full disk "
-                          "or a file-size limit)")
-        write_atomic(path, data)
+        render_still(bpy, Path(path), Path(scratch) / f"cycles_{layer}.png", size)
+
+
+def render_still(bpy, path: Path, tmp: Path, size) -> None:
+    """Renders the scene's current frame with Cycles to the PNG `path`. Blender writes its PNG to
+    the scratch file `tmp`, and says "Saved" even when the disk or a file-size limit cut it
+    short: the image is read back whole and written to its place by froth (`write_atomic`: a
+    failure there is an error naming the file, and nothing half written is left)."""
+    bpy.context.scene.render.filepath = str(tmp)
+    with _quiet() as log:
+        try:
+            bpy.ops.render.render(write_still=True)
+            err = None
+        except RuntimeError as e:
+            err = e
+    if err is not None:
+        raise RenderError(f"Cycles could not render {path}: {err} ({log.tail()})") from None
+    data = _whole_png(tmp, size)
+    tmp.unlink(missing_ok=True)
+    if data is None:
+        raise OSError(f"cannot write {path}: Cycles could not write its image whole (into {tmp.parent}: a full disk "
+                      "or a file-size limit)")
+    write_atomic(path, data)
 
 
 def _whole_png(path: Path, size) -> bytes | None:

@@ -15,6 +15,8 @@ import sys
 import unicodedata
 from pathlib import Path
 
+from froth.errors import FrothError
+
 # PLY scalar types by name (both spellings of the standard), little-endian.
 _PLY_TYPES = {
     "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
@@ -32,16 +34,22 @@ FRAME_KINDS = {"liquid": LIQUID_COLUMNS, "bubbles": BUBBLE_COLUMNS}
 
 FRAME_RE = re.compile(r"(liquid|bubbles)_(\d+)\.(ply|vtu)")
 SURFACE_RE = re.compile(r"surface_(\d+)\.ply")
+# The solids' meshes (froth.solids): solid_NAME.ply / .vtu at rest, solid_NAME_NNNNN.ply / .vtu
+# per frame where a solid moves, solid_NAME.pvd their ParaView index. Which names are froth's
+# the run's scene.toml says (`solid_stems`, `solid_file`): a user's solid_final.ply is not.
+SOLID_RE = re.compile(r"solid_.+\.(ply|vtu|pvd)")
+# The USD stage a run with "usd" in output.formats writes at its end (froth.usd).
+STAGE_NAME = "stage.usdc"
 # Temporary files of an atomic write: `.NAME.partial` (froth-io, surfaces, plots, renders) and
 # `.STEM.partial.mp4` (videos, whose encoder picks the container by the extension).
 PARTIAL_RE = re.compile(r"\..+\.partial(\.[A-Za-z0-9]+)?")
 PLOT_NAMES = ("bubble_counts.png", "gas_budget.png", "head.png", "bubble_sizes.png", "summary.png")
 RENDER_LAYERS = ("liquid", "bubbles", "foam", "glass", "composite")
 VIDEO_RE = re.compile(r"(liquid|bubbles|glass|composite)(-.+)?\.mp4")
-RUN_FILES = ("liquid.pvd", "bubbles.pvd", "stats.csv")
+RUN_FILES = ("liquid.pvd", "bubbles.pvd", "stats.csv", STAGE_NAME)
 
 
-class RunDirError(Exception):
+class RunDirError(FrothError):
     """A run directory that cannot be read or used (the message says why)."""
 
 
@@ -154,6 +162,30 @@ def positions(cols: dict):
     import numpy as np
 
     return np.stack([cols["x"], cols["y"], cols["z"]], axis=1).astype(np.float64) if len(cols["x"]) else np.zeros((0, 3))
+
+
+def solid_stems(run_dir: Path) -> set[str]:
+    """The file stems (`solid_NAME`) of the solids of the run whose scene.toml is in `run_dir`;
+    none where there is no readable one."""
+    from froth.solids import run_solids
+
+    try:
+        return {s.stem for s in run_solids(read_scene_toml(run_dir))}
+    except RunDirError:
+        return set()
+
+
+def solid_file(name: str, stems: set[str]) -> tuple[str, int | None] | None:
+    """(stem, frame) when `name` is a file froth writes for a solid of `stems`: its mesh at rest
+    or its index (frame None) or its mesh of a frame; else None."""
+    for stem in stems:
+        rest = name[len(stem):] if name.startswith(stem) else ""
+        if rest in (".ply", ".vtu", ".pvd"):
+            return stem, None
+        m = re.fullmatch(r"_(\d{5,})\.(ply|vtu)", rest)
+        if m:
+            return stem, int(m.group(1))
+    return None
 
 
 def read_scene_toml(run_dir: Path) -> dict:
@@ -324,6 +356,7 @@ def _derived(run_dir: Path) -> list[Path]:
     statistics, surfaces, renders (`render/`, `render-*/`), plots, videos and temporary files
     of atomic writes. Never any other file."""
     out = []
+    stems = solid_stems(run_dir)  # the earlier run's solids
     for p in run_dir.iterdir():
         n = p.name
         if p.is_dir() and not p.is_symlink():
@@ -336,7 +369,8 @@ def _derived(run_dir: Path) -> list[Path]:
                         out += [f for f in d.iterdir() if f.is_file() and (re.fullmatch(r"\d+\.png", f.name) or PARTIAL_RE.fullmatch(f.name))]
             elif n == "plots":
                 out += [f for f in p.iterdir() if f.is_file() and (f.name in PLOT_NAMES or PARTIAL_RE.fullmatch(f.name))]
-        elif FRAME_RE.fullmatch(n) or SURFACE_RE.fullmatch(n) or n in RUN_FILES or VIDEO_RE.fullmatch(n) or PARTIAL_RE.fullmatch(n):
+        elif (FRAME_RE.fullmatch(n) or SURFACE_RE.fullmatch(n) or solid_file(n, stems) or n in RUN_FILES
+              or VIDEO_RE.fullmatch(n) or PARTIAL_RE.fullmatch(n)):
             out.append(p)
     return out
 
@@ -357,11 +391,13 @@ def prepare_run_dir(out: str | os.PathLike | None, name: str, fallback: str, pre
     except OSError as e:
         raise OSError(e.errno, f"cannot make the run directory {run_dir}: {e.strerror or e}") from None
     old = _derived(run_dir)
+    stems = solid_stems(run_dir)
     checkpoints = run_dir / "checkpoints"
     earlier = (run_dir / "scene.toml").is_file() and checkpoints.is_dir() and not checkpoints.is_symlink()
     kinds = []
     for what, test in [("frame files", lambda p: FRAME_RE.fullmatch(p.name) or p.name in RUN_FILES),
                        ("surfaces", lambda p: SURFACE_RE.fullmatch(p.name)),
+                       ("solid meshes", lambda p: p.parent == run_dir and solid_file(p.name, stems)),
                        ("renders", lambda p: p.parent != run_dir and p.parent.name != "plots"),
                        ("plots", lambda p: p.parent.name == "plots" and p.parent.parent == run_dir),
                        ("videos", lambda p: VIDEO_RE.fullmatch(p.name)),
@@ -405,14 +441,17 @@ def keep_whole_frames(run_dir: Path) -> str:
         rows = set(int(k) for k in read_stats(run_dir)["frame"]) if (run_dir / "stats.csv").exists() else set()
     except RunDirError:
         return ""  # stats.csv is written atomically: this is not ours to mend
+    stems = solid_stems(run_dir)
     for p in run_dir.iterdir():
         m = FRAME_RE.fullmatch(p.name)
-        if m and int(m.group(2)) not in rows and p.is_file():
+        solid = solid_file(p.name, stems)
+        k = int(m.group(2)) if m else solid[1] if solid else None
+        if k is not None and k not in rows and p.is_file():
             removed.append(p)
     for p in removed:
         p.unlink(missing_ok=True)
-    for kind in ("liquid", "bubbles"):
-        pvd = run_dir / f"{kind}.pvd"
+    for name in ["liquid.pvd", "bubbles.pvd", *sorted(f"{stem}.pvd" for stem in stems)]:
+        pvd = run_dir / name
         if not pvd.is_file():
             continue
         try:
@@ -420,7 +459,8 @@ def keep_whole_frames(run_dir: Path) -> str:
             entries = [(float(e.get("timestep", "nan")), e.get("file", "")) for e in sets]
         except (ET.ParseError, ValueError, OSError):
             continue
-        keep = [(t, f) for t, f in entries if (run_dir / f).is_file()]
+        # One entry a frame; a solid at rest has its one file at every frame's time.
+        keep = [(t, f) for i, (t, f) in enumerate(entries) if (run_dir / f).is_file() and (i in rows or name[:6] != "solid_")]
         if len(keep) != len(entries):
             if keep:
                 _froth.write_pvd(str(pvd), keep)

@@ -122,8 +122,8 @@ class RenderError(RunDirError):
 def _mitsuba():
     try:
         import mitsuba as mi
-    except ImportError as e:  # pragma: no cover - the package depends on it
-        raise RenderError(f"Mitsuba 3 is not installed ({e}); `pip install mitsuba` or run scripts/setup.sh") from None
+    except ImportError as e:  # pragma: no cover - the render extra brings it, and the command line checks first
+        raise RenderError(f"Mitsuba 3 is not installed ({e}): pip install 'froth[render]', or run scripts/setup.sh") from None
     if mi.variant() != VARIANT:
         mi.set_variant(VARIANT)
     return mi

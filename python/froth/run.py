@@ -9,12 +9,15 @@ import os
 import signal
 import sys
 import time
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from froth import _froth
-from froth.frames import FRAME_RE, PARTIAL_RE, keep_whole_frames, prepare_run_dir
+from froth.errors import FrothError
+from froth.frames import FRAME_RE, PARTIAL_RE, STAGE_NAME, keep_whole_frames, prepare_run_dir, solid_file, solid_stems
 from froth.scenes_index import scene_path
+from froth.solids import pvd_entries, run_solids, write_solids
 
 # With output.checkpoint_every = 0: a checkpoint whenever this much wall time has passed.
 CHECKPOINT_WALL_S = 120.0
@@ -162,10 +165,15 @@ def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) 
     frame = int(ck["frame"])
     rows = _read_stats(out_dir / "stats.csv", frame)
     # Frames after the checkpoint are written again; writes a kill cut short go.
+    stems = solid_stems(out_dir)
     for p in out_dir.iterdir():
         m = FRAME_RE.fullmatch(p.name)
-        if m and int(m.group(2)) > frame and p.is_file():
+        solid = solid_file(p.name, stems)
+        k = int(m.group(2)) if m else solid[1] if solid else None
+        if k is not None and k > frame and p.is_file():
             p.unlink()
+    # The stage is made again from the frames at the run's end.
+    (out_dir / STAGE_NAME).unlink(missing_ok=True)
     for d in (out_dir, out_dir / "checkpoints"):
         for p in d.glob(".*.partial"):
             if PARTIAL_RE.fullmatch(p.name) and p.is_file():
@@ -175,7 +183,7 @@ def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) 
     return r.go()
 
 
-class ResumeError(Exception):
+class ResumeError(FrothError):
     """A run directory that cannot be resumed (the message says why)."""
 
 
@@ -201,13 +209,22 @@ class _Run:
     """The frame loop of a run: steps to each frame time, writes the frame, its stats row and,
     when due, a checkpoint."""
 
-    def __init__(self, world, sc, out_dir: Path, progress: bool) -> None:
+    def __init__(self, world, sc, out_dir: Path, progress: bool, on_frame=None) -> None:
         self.world, self.sc, self.out_dir, self.progress = world, sc, out_dir, progress
+        self.on_frame = on_frame  # called with each frame's number once it is written
         self.formats = sc.formats
+        # The frame formats ("usd" is a stage made from the PLY frames at the end).
+        self.frame_formats = [f for f in self.formats if f in ("ply", "vtk")]
+        self.solids = run_solids(tomllib.loads(sc.to_toml()))
+        self.solid_exts = [{"ply": "ply", "vtk": "vtu"}[f] for f in self.frame_formats]
+        # Solids at rest are written with the first frame this run writes.
+        self.solids_at_rest_due = True
         self.n_frames = max(1, int(math.floor(sc.end_time * sc.fps + 1e-9)))
         self.frame_dt = 1.0 / sc.fps
         self.rows: list[dict] = []
         self.pvd: dict[str, list[tuple[float, str]]] = {"liquid": [], "bubbles": []}
+        if "vtk" in self.formats:
+            self.pvd.update({s.stem: [] for s in self.solids})
         self.frame_times: list[float] = []
         self.first = 0
         self.t0 = time.perf_counter()
@@ -223,6 +240,8 @@ class _Run:
                 self.pvd["liquid"].append((t, f"liquid_{f:05d}.vtu"))
                 if self.world.has_bubbles:
                     self.pvd["bubbles"].append((t, f"bubbles_{f:05d}.vtu"))
+            for s in self.solids:
+                self.pvd[s.stem] = pvd_entries(s, frame_times)
         # wall_s goes on from where the run stopped.
         self.t0 = time.perf_counter() - float(rows[-1]["wall_s"])
 
@@ -237,12 +256,17 @@ class _Run:
 
     def write(self, frame: int) -> None:
         world, out_dir = self.world, self.out_dir
-        written = world.write_frame(str(out_dir), frame, self.formats)
+        written = world.write_frame(str(out_dir), frame, self.frame_formats)
         self.frame_times.append(world.time)
         for p in written:
             name = os.path.basename(p)
             if name.endswith(".vtu"):
                 self.pvd["bubbles" if name.startswith("bubbles_") else "liquid"].append((world.time, name))
+        write_solids(out_dir, self.sc, self.solids, frame, world.time, self.solid_exts, at_rest=self.solids_at_rest_due)
+        self.solids_at_rest_due = False
+        if "vtk" in self.formats:
+            for s in self.solids:
+                self.pvd[s.stem].append((world.time, s.path(out_dir, frame, "vtu").name))
         for kind, entries in self.pvd.items():
             if entries:
                 _froth.write_pvd(str(out_dir / f"{kind}.pvd"), entries)
@@ -317,6 +341,8 @@ class _Run:
                 self.write(0)
                 self.checkpoint(0)
                 frames = 1
+                if self.on_frame is not None:
+                    self.on_frame(0)
             last_wall = time.perf_counter()
             particle_steps = 0.0
             t_start = time.perf_counter()
@@ -339,6 +365,8 @@ class _Run:
                         bar.update(world.time - bar.n)
                 self.write(frame)
                 frames += 1
+                if self.on_frame is not None:
+                    self.on_frame(frame)
                 last = frame == n_frames
                 if stop.requested or last or self.due(frame):
                     self.checkpoint(frame)
@@ -347,6 +375,11 @@ class _Run:
                     break
         if bar is not None:
             bar.close()
+        if "usd" in self.formats and not interrupted:
+            # The whole run as one USD stage, made from its frames (froth export --usd).
+            from froth.usd import export_usd
+
+            export_usd(self.out_dir, self.out_dir / STAGE_NAME, progress=False)
         expected = world.gas_initial + world.gas_emitted
         if expected > 0 and abs(world.gas_total - expected) > 1e-9 * expected:
             print(

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 
 SCENES_DIR = Path(__file__).parent / "scenes"
 
 
-class UnknownSceneError(FileNotFoundError):
-    """A scene reference that is neither a file nor a shipped scene's name."""
+from froth.errors import UnknownSceneError  # noqa: F401  (raised here; its home is froth.errors)
 
 
 def shipped_scenes() -> dict[str, str]:
@@ -25,13 +25,17 @@ def shipped_scenes() -> dict[str, str]:
     return out
 
 
-def scene_path(ref: str) -> Path:
-    """A shipped scene by name, or a scene file by path."""
+def scene_path(ref: str | os.PathLike) -> Path:
+    """A shipped scene by name, or a scene file by path (`str` or `os.PathLike`)."""
+    if not isinstance(ref, str):
+        return Path(ref)
     p = Path(ref)
-    if p.suffix == ".toml" or p.exists() or "/" in ref:
-        return p
+    # A bare name is a shipped scene's unless a file of that name is here: a folder named like
+    # one (`ale/`, an earlier run's output) is not a scene file.
     cand = SCENES_DIR / f"{ref}.toml"
-    if cand.exists():
+    if p.suffix == ".toml" or p.is_file() or "/" in ref or (p.exists() and not cand.is_file()):
+        return p
+    if cand.is_file():
         return cand
     names = ", ".join(shipped_scenes())
     raise UnknownSceneError(f"'{ref}' is neither a scene file nor a shipped scene; shipped: {names}")

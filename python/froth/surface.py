@@ -114,10 +114,12 @@ def repair_normals(v: np.ndarray, t: np.ndarray, n: np.ndarray) -> np.ndarray:
     return n / length[:, None]
 
 
-def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None) -> bytes:
-    """Binary little-endian PLY of a triangle mesh, with vertex normals `n` if given."""
+def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None, comment: str = "froth mesh") -> bytes:
+    """Binary little-endian PLY of a triangle mesh, with vertex normals `n` if given; its header
+    comment is `comment` and ", SI units"."""
+    comment = " ".join(comment.split()).encode("ascii", "replace").decode()  # one header line, ASCII
     header = (
-        "ply\nformat binary_little_endian 1.0\ncomment froth mesh, SI units\n"
+        f"ply\nformat binary_little_endian 1.0\ncomment {comment}, SI units\n"
         f"element vertex {len(v)}\nproperty float x\nproperty float y\nproperty float z\n"
         + ("property float nx\nproperty float ny\nproperty float nz\n" if n is not None else "")
         + f"element face {len(t)}\nproperty list uchar int vertex_indices\nend_header\n"
@@ -129,13 +131,79 @@ def mesh_ply_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None) ->
     return header + verts + faces.tobytes()
 
 
-def read_mesh_ply(path: Path, normals: bool = False):
-    """Vertices and triangles (and with `normals`, the vertex normals) of a mesh written by
-    `mesh_ply_bytes`, with normals (a surface) or without (a render's solids, read only with
-    `normals` False), checked: its header, its length, finite vertices and triangles of three
-    vertex indices within range."""
+def mesh_vtu_bytes(v: np.ndarray, t: np.ndarray, n: np.ndarray | None = None) -> bytes:
+    """VTK XML unstructured grid of a triangle mesh (ParaView, VTK, meshio): points (Float32, as
+    the PLY meshes), one triangle cell per face (Int32 indices) and the vertex normals `n` (point
+    data "Normals") if given; base64 binary with UInt64 headers, as froth's VTU frames."""
+    import base64
+
+    def array(a: np.ndarray, vtk_type: str, name: str, comps: int) -> str:
+        raw = np.ascontiguousarray(a).tobytes()
+        data = base64.b64encode(len(raw).to_bytes(8, "little") + raw).decode()
+        return (f'<DataArray type="{vtk_type}" Name="{name}" NumberOfComponents="{comps}" format="binary">'
+                f"{data}</DataArray>")
+
+    v = np.asarray(v, dtype="<f4").reshape(-1, 3)
+    t = np.asarray(t, dtype="<i4").reshape(-1, 3)
+    point_data = f'<PointData Normals="Normals">{array(np.asarray(n, dtype="<f4"), "Float32", "Normals", 3)}</PointData>' if n is not None else ""
+    cells = (array(t, "Int32", "connectivity", 1) + array(3 * np.arange(1, len(t) + 1, dtype="<i4"), "Int32", "offsets", 1)
+             + array(np.full(len(t), 5, dtype="u1"), "UInt8", "types", 1))  # 5: VTK_TRIANGLE
+    return (
+        '<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">'
+        f'<UnstructuredGrid><Piece NumberOfPoints="{len(v)}" NumberOfCells="{len(t)}">{point_data}'
+        f'<Points>{array(v, "Float32", "Points", 3)}</Points><Cells>{cells}</Cells></Piece></UnstructuredGrid></VTKFile>\n'
+    ).encode()
+
+
+def read_mesh_vtu(path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a mesh written by `mesh_vtu_bytes`, checked: VTK XML of one
+    piece whose arrays hold as many values as its counts say, triangle cells only, finite points
+    and vertex indices within range. A file that is not one is RunDirError naming it."""
+    import base64
+    import xml.etree.ElementTree as ET
+
+    path = Path(path)
     data = _read_bytes(path)
-    again = "make it again with `froth surface --force`"
+
+    def values(piece, where: str, name: str, dtype: str, count: int) -> np.ndarray:
+        a = piece.find(f"./{where}/DataArray[@Name='{name}']")
+        if a is None or a.get("format") != "binary":
+            raise ValueError(f"no binary {where} array {name!r}")
+        raw = base64.b64decode((a.text or "").strip(), validate=True)
+        size = np.dtype(dtype).itemsize
+        if len(raw) < 8 or int.from_bytes(raw[:8], "little") != len(raw) - 8 or len(raw) - 8 != count * size:
+            raise ValueError(f"array {name}: {max(len(raw) - 8, 0) // size} values, its counts need {count}")
+        return np.frombuffer(raw, dtype=dtype, offset=8)
+
+    try:
+        root = ET.fromstring(data)
+        if root.tag != "VTKFile" or root.get("type") != "UnstructuredGrid" or root.get("header_type") != "UInt64":
+            raise ValueError("not a VTK unstructured grid with UInt64 headers")
+        pieces = root.findall("./UnstructuredGrid/Piece")
+        if len(pieces) != 1:
+            raise ValueError(f"{len(pieces)} pieces, froth writes one")
+        nv, nf = int(pieces[0].get("NumberOfPoints", "")), int(pieces[0].get("NumberOfCells", ""))
+        v = values(pieces[0], "Points", "Points", "<f4", 3 * nv).reshape(nv, 3)
+        t = values(pieces[0], "Cells", "connectivity", "<i4", 3 * nf).reshape(nf, 3)
+        offsets = values(pieces[0], "Cells", "offsets", "<i4", nf)
+        types = values(pieces[0], "Cells", "types", "u1", nf)
+        if not np.isfinite(v).all():
+            raise ValueError("a point that is not finite")
+        if (types != 5).any() or (offsets != 3 * np.arange(1, nf + 1)).any() or (nf and (t.min() < 0 or t.max() >= nv)):
+            raise ValueError("a cell that is not a triangle of its points")
+    except (ValueError, ET.ParseError) as e:  # binascii.Error is a ValueError
+        raise RunDirError(f"{path}: not a mesh written by `froth run` ({e}); run the scene again") from None
+    return v.astype(np.float64), t.astype(np.int64)
+
+
+def read_mesh_ply(path: Path, normals: bool = False, kind: str = "surface"):
+    """Vertices and triangles (and with `normals`, the vertex normals) of a mesh written by
+    `mesh_ply_bytes`, with normals (a surface, a run's solid) or without (a render's solids,
+    read only with `normals` False), checked: its header, its length, finite vertices and
+    triangles of three vertex indices within range. `kind`: "surface" (`froth surface`'s) or
+    "solid" (`froth run`'s), for the message that names a damaged file."""
+    data = _read_bytes(path)
+    again = "make it again with `froth surface --force`" if kind == "surface" else "run the scene again"
     try:
         end = data.index(b"end_header\n") + len(b"end_header\n")
         head = data[:end].decode("ascii").splitlines()
@@ -165,7 +233,8 @@ def read_mesh_ply(path: Path, normals: bool = False):
         if nf and ((faces["n"] != 3).any() or faces["i"].min() < 0 or faces["i"].max() >= nv):
             raise ValueError("a face that is not a triangle of its vertices")
     except (ValueError, StopIteration, IndexError, UnicodeDecodeError) as e:
-        raise RunDirError(f"{path}: not a surface mesh written by `froth surface` ({e or 'truncated'}); {again}") from None
+        what = "a surface mesh written by `froth surface`" if kind == "surface" else "a solid's mesh written by `froth run`"
+        raise RunDirError(f"{path}: not {what} ({e or 'truncated'}); {again}") from None
     if normals:
         return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64), verts[:, 3:].astype(np.float64)
     return verts[:, :3].astype(np.float64), faces["i"].astype(np.int64)

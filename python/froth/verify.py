@@ -16,6 +16,13 @@ naming the file; `verify` runs the functions of `CHECKS` in order. The checks:
   equal to the .pvd's times to the printed precision, and the gas budget closed (`gas_total`
   equal to `gas_expected` to 1e-9 of it);
 - `surfaces`: every surface_NNNNN.ply parses and belongs to a liquid frame;
+- `solids`: each solid of the scene has its mesh in every format the scene writes (at rest
+  `solid_NAME.ply` once, moving `solid_NAME_NNNNN.ply` for every frame; `froth.solids`), each
+  parses and is the engine's mesh of that solid at the frame's time, each `solid_NAME.pvd`
+  lists the solid's VTU mesh at every frame's time, and no other `solid_*` file is there;
+- `stage`: a `stage.usdc` (a run with "usd" in output.formats writes one at its end) opens,
+  runs at the scene's frame rate over frames of the run, and has the point counts of its last
+  frame's files;
 - `partials`: no temporary file of an unfinished write (`.NAME.partial`) anywhere in it.
 
 Another check (say of RUN_DIR/checkpoints/) is one more function `check_NAME(run) -> list[str]`
@@ -64,8 +71,9 @@ class RunDir:
         extension ply and vtu), else whatever is there."""
         out = (self.table() or {}).get("output", {})
         formats = out.get("formats") if isinstance(out, dict) else None
-        if isinstance(formats, list) and all(f in ("ply", "vtk") for f in formats):
-            return ["vtu" if f == "vtk" else "ply" for f in formats]
+        if isinstance(formats, list) and all(f in ("ply", "vtk", "usd") for f in formats):
+            # "usd" is the stage made at the end (check_stage), not a frame format.
+            return ["vtu" if f == "vtk" else "ply" for f in formats if f != "usd"]
         return [ext for ext in ("ply", "vtu") if frame_numbers(self.path, "liquid", ext)]
 
     def has_bubbles(self) -> bool:
@@ -371,6 +379,140 @@ def check_surfaces(run: RunDir) -> list[str]:
     return problems
 
 
+def _engine_scene(run: RunDir):
+    """The run's scene loaded by the engine, or None (check_scene says why)."""
+    from froth import _froth
+
+    def load():
+        try:
+            return _froth.load_scene(engine_text(run.path / "scene.toml", "the run's scene"))
+        except _froth.SceneError as e:
+            raise RunDirError(str(e)) from None
+
+    return run._once("engine_scene", load)[0] if (run.path / "scene.toml").is_file() else None
+
+
+def check_solids(run: RunDir) -> list[str]:
+    import numpy as np
+
+    from froth.frames import SOLID_RE
+    from froth.solids import SEGMENTS, pvd_entries, run_solids
+    from froth.surface import read_mesh_ply, read_mesh_vtu
+
+    table = run.table()
+    if table is None:
+        return []
+    solids = run_solids(table)
+    st, _ = run.stats()
+    times = dict(zip((int(k) for k in st["frame"]), st["time"])) if st is not None else {}
+    scene = _engine_scene(run)
+    posed: dict[float, list] = {}
+
+    def engine_mesh(s, k):
+        if scene is None or k not in times:
+            return None
+        t = float(times[k])
+        if t not in posed:
+            posed[t] = scene.solid_meshes(t, SEGMENTS)
+        return posed[t][s.index][2]
+
+    problems, expected = [], set()
+    for ext in run.formats():
+        frames = run.frames("liquid", ext)
+        for s in solids:
+            ks = frames if s.moving else frames[:1]
+            missing = []
+            for k in ks:
+                p = s.path(run.path, k, ext)
+                expected.add(p.name)
+                if not p.is_file():
+                    missing.append(p.name)
+                    continue
+                try:
+                    v = read_mesh_vtu(p)[0] if ext == "vtu" else read_mesh_ply(p, kind="solid")[0]
+                except RunDirError as e:
+                    problems.append(str(e))
+                    continue
+                want = engine_mesh(s, k)
+                if want is None:
+                    continue
+                off = float(np.abs(v - want).max()) if v.shape == want.shape else math.inf
+                if not off <= 1e-6 + 1e-6 * float(np.abs(want).max(initial=0.0)):
+                    what = f"{len(v)} vertices, the engine's has {len(want)}" if off == math.inf else f"off by {off:.3g} m"
+                    problems.append(f"{p}: not the mesh of solid '{s.name}' at frame {k}'s time {float(times[k]):.9g} s ({what})")
+            if missing:
+                more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+                problems.append(f"{run.path}: missing the mesh of solid '{s.name}': {', '.join(missing[:5])}{more}"
+                                + (" (a moving solid has one per frame)" if s.moving else ""))
+            if ext == "vtu" and frames:
+                pvd = s.pvd(run.path)
+                expected.add(pvd.name)
+                try:
+                    entries = read_pvd(pvd)
+                except RunDirError as e:
+                    problems.append(str(e))
+                    continue
+                liquid = _pvd_times(run)
+                want = pvd_entries(s, [liquid.get(k, math.nan) for k in range(len(frames))])
+                if [f for _, f in entries] != [f for _, f in want]:
+                    problems.append(f"{pvd}: does not list {s.path(run.path, 0, 'vtu').name if not s.moving else s.stem + '_NNNNN.vtu'} "
+                                    f"once for each of the {len(frames)} frames, in order")
+                elif any(not abs(a - b) <= 5e-10 for (a, _), (b, _) in zip(entries, want) if math.isfinite(b)):
+                    problems.append(f"{pvd}: its times are not liquid.pvd's")
+    names = ", ".join(f"'{s.name}'" for s in solids) or "none"
+    for p in sorted(run.path.glob("solid_*")):
+        if SOLID_RE.fullmatch(p.name) and p.name not in expected:
+            problems.append(f"{p}: not a mesh of this run's solids (the scene's solids: {names}; formats {', '.join(run.formats())})")
+    return problems
+
+
+def check_stage(run: RunDir) -> list[str]:
+    from froth.frames import STAGE_NAME
+
+    path = run.path / STAGE_NAME
+    out = (run.table() or {}).get("output", {})
+    wanted = isinstance(out, dict) and "usd" in (out.get("formats") or [])
+    st, _ = run.stats()
+    if not path.exists():
+        sim = (run.table() or {}).get("simulation", {})
+        try:
+            planned = int(math.floor(float(sim["end_time"]) * float(sim["fps"]) + 1e-9)) + 1
+        except (KeyError, TypeError, ValueError):
+            return []
+        if wanted and st is not None and len(st["frame"]) >= planned:
+            return [f"{path}: missing (the scene's output.formats has \"usd\"; `froth export {run.path}` makes it)"]
+        return []
+    try:
+        from pxr import Usd, UsdGeom
+    except ImportError:
+        return [f"{path}: cannot be checked here: usd-core (pxr) is not installed"]
+    stage = Usd.Stage.Open(str(path)) if path.is_file() else None
+    if stage is None:
+        return [f"{path}: does not open as a USD stage (`froth export {run.path}` writes it again)"]
+    problems = []
+    sim = (run.table() or {}).get("simulation", {})
+    fps = sim.get("fps") if isinstance(sim, dict) else None
+    if isinstance(fps, (int, float)) and stage.GetTimeCodesPerSecond() != fps:
+        problems.append(f"{path}: {stage.GetTimeCodesPerSecond():g} time codes per second, the scene's fps is {fps:g}")
+    if UsdGeom.GetStageMetersPerUnit(stage) != 1.0 or UsdGeom.GetStageUpAxis(stage) != UsdGeom.Tokens.z:
+        problems.append(f"{path}: not metres and Z up as froth writes")
+    end = stage.GetEndTimeCode()
+    rows = [int(k) for k in st["frame"]] if st is not None else []
+    if rows and (stage.GetStartTimeCode() < 0 or end > rows[-1] or end != int(end)):
+        problems.append(f"{path}: frames {stage.GetStartTimeCode():g} to {end:g}, the run has 0 to {rows[-1]}: a stage of another run")
+    elif rows:
+        i = rows.index(int(end))
+        for prim, cols in (("Liquid", ("n_liquid",)), ("Bubbles", ("n_bubbles_wet", "n_bubbles_dry"))):
+            pts = UsdGeom.Points(stage.GetPrimAtPath(f"/Froth/{prim}"))
+            if not pts or not all(c in st for c in cols):
+                continue
+            n, want = len(pts.GetPointsAttr().Get(end) or []), int(sum(st[c][i] for c in cols))
+            if n != want:
+                problems.append(f"{path}: /Froth/{prim} has {n} points at frame {int(end)}, stats.csv {want}: "
+                                f"not this run's (`froth export {run.path}` writes it again)")
+    return problems
+
+
 def check_partials(run: RunDir) -> list[str]:
     """Temporary files where froth writes: the run directory and its render*/, plots/ and
     checkpoints/ folders (not folders of the user's)."""
@@ -455,6 +597,8 @@ CHECKS: list[Callable[[RunDir], list[str]]] = [
     check_pvd,
     check_stats,
     check_surfaces,
+    check_solids,
+    check_stage,
     check_partials,
     check_checkpoints,
 ]

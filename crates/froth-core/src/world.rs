@@ -837,6 +837,69 @@ impl World {
         Ok(id)
     }
 
+    /// Sets the liquid particles' velocities [m/s], in the store's order (that of
+    /// `liquid().v`), from the next step on. Each must be finite and within the guard's speed
+    /// limit, as the engine's own are.
+    pub fn set_liquid_velocities(&mut self, v: &[DVec3]) -> Result<(), FrothError> {
+        same_length("velocities", v.len(), self.n_liquid(), "liquid particle")?;
+        self.check_speeds("velocities", v)?;
+        self.liquid.state.particles.v.copy_from_slice(v);
+        Ok(())
+    }
+    /// Sets the bubbles' velocities [m/s], in the store's order (that of `bubbles().v`), from
+    /// the next step on, with the same checks as the liquid's.
+    pub fn set_bubble_velocities(&mut self, v: &[DVec3]) -> Result<(), FrothError> {
+        same_length(
+            "bubble velocities",
+            v.len(),
+            self.bubbles().len(),
+            "bubbles",
+        )?;
+        self.check_speeds("bubble velocities", v)?;
+        self.carbonation.state.bubbles.v.copy_from_slice(v);
+        Ok(())
+    }
+    /// Sets the liquid particles' dissolved gas (gas volume at 1 atm per liquid volume, like
+    /// `liquid().gas`), from the next step on. Each value must be finite and at least 0. The
+    /// change is gas brought in (or taken out) from outside: it goes into `gas_emitted`, so
+    /// the gas budget (`gas_total = gas_initial + gas_emitted`) still holds.
+    pub fn set_liquid_gas(&mut self, gas: &[f64]) -> Result<(), FrothError> {
+        same_length("gas", gas.len(), self.n_liquid(), "liquid particle")?;
+        if let Some((i, g)) = gas
+            .iter()
+            .enumerate()
+            .find(|(_, g)| !(g.is_finite() && **g >= 0.0))
+        {
+            return Err(FrothError::invalid_argument(
+                "gas",
+                format!("{g} at index {i}"),
+                "dissolved gas is a finite volume fraction, at least 0",
+            ));
+        }
+        let before: f64 = self.liquid().gas.iter().sum();
+        let after: f64 = gas.iter().sum();
+        self.counters.gas_emitted += (after - before) * self.res.volume;
+        self.liquid.state.particles.gas.copy_from_slice(gas);
+        Ok(())
+    }
+    fn check_speeds(&self, what: &'static str, v: &[DVec3]) -> Result<(), FrothError> {
+        match v
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(v.is_finite() && v.length() <= self.speed_limit))
+        {
+            Some((i, v)) => Err(FrothError::invalid_argument(
+                what,
+                format!("{v} m/s at index {i}"),
+                &format!(
+                    "each must be finite and at most the guard's limit of {} m/s",
+                    self.speed_limit
+                ),
+            )),
+            None => Ok(()),
+        }
+    }
+
     /// Gas in bubbles [m^3 at 1 atm].
     pub fn gas_in_bubbles(&self) -> f64 {
         self.bubbles().gas.iter().sum()
@@ -913,4 +976,17 @@ pub struct FoamSummary {
     pub head_bottom: f64,
     pub mean_diameter: f64,
     pub max_diameter: f64,
+}
+
+/// An array given for a store's column must have one value per row.
+fn same_length(what: &'static str, got: usize, want: usize, rows: &str) -> Result<(), FrothError> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(FrothError::invalid_argument(
+            what,
+            format!("{got} values"),
+            &format!("one per {rows} ({want})"),
+        ))
+    }
 }

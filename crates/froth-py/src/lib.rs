@@ -5,29 +5,27 @@ use froth_core::columns::ColumnValues;
 use froth_core::{FrothError, World as CoreWorld};
 use froth_io::checkpoint;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
-use pyo3::create_exception;
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyOSError;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
-create_exception!(
-    _froth,
-    SceneError,
-    PyValueError,
-    "A scene file has problems; the message lists each one."
-);
-create_exception!(
-    _froth,
-    SimulationError,
-    PyRuntimeError,
-    "The simulation cannot go on (it diverged or was set up wrongly)."
-);
-create_exception!(
-    _froth,
-    CheckpointError,
-    PyValueError,
-    "A checkpoint that cannot be read or does not belong to this scene and engine."
-);
+// The exceptions are Python's own (froth.errors), one tree under FrothError, so that an
+// engine error and a package error are caught alike.
+pyo3::import_exception!(froth.errors, SceneError);
+pyo3::import_exception!(froth.errors, SimulationError);
+pyo3::import_exception!(froth.errors, CheckpointError);
+pyo3::import_exception!(froth.errors, ArgumentError);
+
+/// SceneError for a scene's problems: the message, the file and each problem as (field,
+/// message, line).
+fn scene_err(e: froth_scene::SceneError) -> PyErr {
+    let problems: Vec<(String, String, Option<usize>)> = e
+        .problems
+        .iter()
+        .map(|p| (p.field.clone(), p.message.clone(), p.line))
+        .collect();
+    SceneError::new_err((e.to_string(), e.file.clone(), problems))
+}
 
 /// The Python exception for an engine error: bad parameters and runs too large for the
 /// machine are the scene's fault (SceneError), bad arguments ValueError, the rest
@@ -37,7 +35,7 @@ fn py_err(e: FrothError) -> PyErr {
         FrothError::InvalidParameter { .. }
         | FrothError::TooLarge { .. }
         | FrothError::Geometry { .. } => SceneError::new_err(e.to_string()),
-        FrothError::InvalidArgument { .. } => PyValueError::new_err(e.to_string()),
+        FrothError::InvalidArgument { .. } => ArgumentError::new_err(e.to_string()),
         FrothError::State(_) => CheckpointError::new_err(e.to_string()),
         _ => SimulationError::new_err(e.to_string()),
     }
@@ -63,8 +61,7 @@ fn world_params(
     threads: usize,
     seed: Option<u64>,
 ) -> PyResult<froth_core::params::WorldParams> {
-    let mut params =
-        froth_scene::build(scene, threads, seed).map_err(|e| SceneError::new_err(e.to_string()))?;
+    let mut params = froth_scene::build(scene, threads, seed).map_err(scene_err)?;
     params.memory_limit = machine_memory();
     Ok(params)
 }
@@ -107,7 +104,8 @@ impl Scene {
     fn seed(&self) -> u64 {
         self.inner.scene.simulation.seed
     }
-    /// Frame file formats the run writes: "ply" and/or "vtk" (VTU).
+    /// What the run writes: "ply" and/or "vtk" (VTU) frames, and "usd" (a stage made from the
+    /// PLY frames at the end).
     #[getter]
     fn formats(&self) -> Vec<String> {
         self.inner
@@ -118,6 +116,7 @@ impl Scene {
             .map(|f| match f {
                 froth_scene::schema::FormatName::Ply => "ply".to_string(),
                 froth_scene::schema::FormatName::Vtk => "vtk".to_string(),
+                froth_scene::schema::FormatName::Usd => "usd".to_string(),
             })
             .collect()
     }
@@ -179,8 +178,7 @@ impl Scene {
     /// The scene's solids as the liquid sees them (distance fields), for moving points out of
     /// them; built once, posed per call.
     fn solids(&self) -> PyResult<SolidSet> {
-        let params = froth_scene::build(&self.inner, 1, None)
-            .map_err(|e| SceneError::new_err(e.to_string()))?;
+        let params = froth_scene::build(&self.inner, 1, None).map_err(scene_err)?;
         froth_core::solids::Solids::new(&params.solids, &params.liquid.resolution(), 0.0)
             .map(|inner| SolidSet { inner })
             .map_err(py_err)
@@ -204,8 +202,7 @@ impl Scene {
         )>,
     > {
         use froth_core::solids::{surface_mesh::surface_mesh, Shape};
-        let params = froth_scene::build(&self.inner, 1, None)
-            .map_err(|e| SceneError::new_err(e.to_string()))?;
+        let params = froth_scene::build(&self.inner, 1, None).map_err(scene_err)?;
         let mut out = Vec::new();
         for sp in &params.solids {
             let m = surface_mesh(&sp.shape, segments);
@@ -248,7 +245,7 @@ impl SolidSet {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let a = points.as_array();
         if a.ncols() != 3 {
-            return Err(PyValueError::new_err(format!(
+            return Err(ArgumentError::new_err(format!(
                 "points must be (N, 3), got (N, {})",
                 a.ncols()
             )));
@@ -275,7 +272,22 @@ impl SolidSet {
 fn load_scene(path: PathBuf, overrides: Vec<(String, String)>, preview: bool) -> PyResult<Scene> {
     froth_scene::load(&path, &overrides, preview)
         .map(|inner| Scene { inner })
-        .map_err(|e| SceneError::new_err(e.to_string()))
+        .map_err(scene_err)
+}
+
+/// Checks a scene given as TOML text, read as if from the file `path` (which need not exist:
+/// it names the scene in messages and places relative mesh files); raises SceneError.
+#[pyfunction]
+#[pyo3(signature = (text, path, overrides = Vec::new(), preview = false))]
+fn load_scene_text(
+    text: &str,
+    path: PathBuf,
+    overrides: Vec<(String, String)>,
+    preview: bool,
+) -> PyResult<Scene> {
+    froth_scene::load_str(text, &path, &overrides, preview)
+        .map(|inner| Scene { inner })
+        .map_err(scene_err)
 }
 
 /// A running simulation.
@@ -309,6 +321,22 @@ fn f64_column(v: ColumnValues) -> Vec<f64> {
         ColumnValues::F64(v) => v,
         other => panic!("not a float column: {other:?}"),
     }
+}
+
+/// The rows of an (n, 3) float64 array as vectors; ValueError for another shape.
+fn vec3_rows(a: &numpy::PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<glam::DVec3>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(ArgumentError::new_err(format!(
+            "{what}: an array of shape ({}, {}); give one row (x, y, z) per particle, shape (n, 3)",
+            a.nrows(),
+            a.ncols()
+        )));
+    }
+    Ok(a.rows()
+        .into_iter()
+        .map(|r| glam::DVec3::new(r[0], r[1], r[2]))
+        .collect())
 }
 
 /// OSError(errno, message) for a file froth could not write or read: the message names the
@@ -501,7 +529,7 @@ impl World {
         store: &str,
     ) -> PyResult<Vec<std::collections::BTreeMap<&'static str, Option<String>>>> {
         let table = froth_core::output::table(store).ok_or_else(|| {
-            PyValueError::new_err(format!(
+            ArgumentError::new_err(format!(
                 "store = {store}: one of {}",
                 froth_core::output::STORES.join(", ")
             ))
@@ -612,6 +640,55 @@ impl World {
     fn bubble_dry(&self) -> Vec<bool> {
         self.inner.bubbles().dry.clone()
     }
+    /// Sets the liquid's velocities [m/s] from an (n_liquid, 3) array in the order of
+    /// `velocities()`, from the next step on; each must be finite and within the guard's speed
+    /// limit (ValueError names the first that is not).
+    fn set_velocities(&mut self, v: numpy::PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let v = vec3_rows(&v, "velocities")?;
+        self.inner.set_liquid_velocities(&v).map_err(py_err)
+    }
+    /// Sets the bubbles' velocities [m/s] from an (n_bubbles, 3) array in the order of
+    /// `bubble_velocities()`, from the next step on, with the liquid's checks.
+    fn set_bubble_velocities(&mut self, v: numpy::PyReadonlyArray2<'_, f64>) -> PyResult<()> {
+        let v = vec3_rows(&v, "bubble velocities")?;
+        self.inner.set_bubble_velocities(&v).map_err(py_err)
+    }
+    /// Sets the liquid's dissolved gas (gas volume at 1 atm per liquid volume) from an
+    /// (n_liquid,) array in the order of `gas()`, from the next step on; each must be finite
+    /// and at least 0. The change counts as gas brought in from outside (`gas_emitted`).
+    fn set_gas(&mut self, gas: numpy::PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        let g = gas
+            .as_slice()
+            .map_err(|_| ArgumentError::new_err("gas: give a contiguous float64 array"))?;
+        self.inner.set_liquid_gas(g).map_err(py_err)
+    }
+    /// Nucleation sites' positions [m], shape (n_sites, 3), on their solids as posed now.
+    fn site_positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let w = &self.inner;
+        let solids = &w.params().solids;
+        let sites = w.sites();
+        let x: Vec<glam::DVec3> = (0..sites.len())
+            .map(|i| {
+                let (p, q) = solids[sites.body[i] as usize].pose_at(w.time());
+                p + q * sites.local_x[i]
+            })
+            .collect();
+        array3(py, &x)
+    }
+    /// Each solid's pose now: (name, position [m], rotation as a unit quaternion (x, y, z, w)),
+    /// the body frame in which `Scene.solid_meshes` poses its surface.
+    fn solid_poses(&self) -> Vec<(String, [f64; 3], [f64; 4])> {
+        let t = self.inner.time();
+        self.inner
+            .params()
+            .solids
+            .iter()
+            .map(|s| {
+                let (p, q) = s.pose_at(t);
+                (s.name.clone(), p.to_array(), q.to_array())
+            })
+            .collect()
+    }
     /// Bubble ages [s].
     fn bubble_ages<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.inner.bubbles().age.clone().into_pyarray(py)
@@ -717,9 +794,9 @@ impl World {
         let bp = p
             .bubbles
             .as_ref()
-            .ok_or_else(|| PyValueError::new_err("bubble_law: this scene has no [bubbles]"))?;
+            .ok_or_else(|| ArgumentError::new_err("bubble_law: this scene has no [bubbles]"))?;
         if !(radius > 0.0 && radius.is_finite()) || !(0.0..=1.0).contains(&immersion) {
-            return Err(PyValueError::new_err(format!(
+            return Err(ArgumentError::new_err(format!(
                 "bubble_law: radius {radius} m and immersion {immersion}; allowed a radius > 0 and an immersion in [0, 1]"
             )));
         }
@@ -755,9 +832,9 @@ impl World {
         let bp = p
             .bubbles
             .as_ref()
-            .ok_or_else(|| PyValueError::new_err("bubble_rates: this scene has no [bubbles]"))?;
+            .ok_or_else(|| ArgumentError::new_err("bubble_rates: this scene has no [bubbles]"))?;
         if !(radius > 0.0 && radius.is_finite() && slip >= 0.0 && slip.is_finite()) {
-            return Err(PyValueError::new_err(format!(
+            return Err(ArgumentError::new_err(format!(
                 "bubble_rates: radius {radius} m and slip {slip} m/s; allowed a radius > 0 and a slip >= 0"
             )));
         }
@@ -850,7 +927,7 @@ impl World {
             .iter()
             .map(|f| {
                 froth_io::frames::Format::parse(f).ok_or_else(|| {
-                    PyValueError::new_err(format!("unknown frame format '{f}'; allowed: ply, vtk"))
+                    ArgumentError::new_err(format!("unknown frame format '{f}'; allowed: ply, vtk"))
                 })
             })
             .collect::<PyResult<Vec<_>>>()?;
@@ -939,10 +1016,12 @@ fn _froth(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("SimulationError", m.py().get_type::<SimulationError>())?;
     m.add("CheckpointError", m.py().get_type::<CheckpointError>())?;
+    m.add("ArgumentError", m.py().get_type::<ArgumentError>())?;
     m.add_class::<Scene>()?;
     m.add_class::<SolidSet>()?;
     m.add_class::<World>()?;
     m.add_function(wrap_pyfunction!(load_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(load_scene_text, m)?)?;
     m.add_function(wrap_pyfunction!(write_pvd, m)?)?;
     m.add_function(wrap_pyfunction!(write_atomic, m)?)?;
     m.add_function(wrap_pyfunction!(engine_id, m)?)?;

@@ -74,6 +74,7 @@ names! {
     pub enum FormatName {
         Ply = "ply",
         Vtk = "vtk",
+        Usd = "usd",
     }
 }
 
@@ -603,8 +604,8 @@ section! {
 
 section! {
     pub struct Output ["output"] {
-        /// Frame files. `ply` writes `liquid_NNNNN.ply`. `vtk` writes `liquid_NNNNN.vtu`, indexed by `liquid.pvd`. With `[bubbles]`, also `bubbles_NNNNN.ply` / `.vtu` (indexed by `bubbles.pvd`).
-        formats: Vec<FormatName> = (vec![FormatName::Ply, FormatName::Vtk]), count(1, 2),
+        /// Frame files. `ply` writes `liquid_NNNNN.ply`. `vtk` writes `liquid_NNNNN.vtu`, indexed by `liquid.pvd`. With `[bubbles]`, also `bubbles_NNNNN.ply` / `.vtu` (indexed by `bubbles.pvd`). The solids' meshes go beside them: `solid_NAME.ply` / `.vtu` once for a solid at rest, `solid_NAME_NNNNN.ply` / `.vtu` per frame for a moving one (indexed by `solid_NAME.pvd`). `usd` (with `ply`) also writes `stage.usdc` at the end of the run: the whole run as one USD stage, as `froth export --usd` makes it (`docs/pipelines.md`).
+        formats: Vec<FormatName> = (vec![FormatName::Ply, FormatName::Vtk]), count(1, 3),
         /// A checkpoint (`checkpoints/frame_NNNNN.ckpt`, the whole state of the simulation) after every this many frames; `0`: whenever two minutes of wall time have passed since the last one. Always one after frame 0 and one at the end (or when Ctrl-C stops the run); the newest two are kept. `froth run --resume RUN_DIR` continues from the newest.
         checkpoint_every: u32 ["frames"] = 0, ints(0, 1_000_000),
     }

@@ -154,6 +154,13 @@ pub fn check(s: &Scene, dir: &Path, r: &mut Reader) -> Vec<Option<Mesh>> {
         check_bubbles(&mut c, b, s);
     }
     check_render(&mut c, &s.render);
+    let formats = &s.output.formats;
+    if formats.contains(&FormatName::Usd) && !formats.contains(&FormatName::Ply) {
+        c.fail(
+            "output.formats",
+            "\"usd\" without \"ply\": the run's USD stage is made from its PLY frames; allowed: \"usd\" with \"ply\" (e.g. [\"ply\", \"usd\"])".into(),
+        );
+    }
     meshes
 }
 

@@ -223,7 +223,7 @@ fn formerly_unchecked_fields_are_checked() {
         ("domain", "min = [0, 0, -inf]\nmax = [1, 1, 1]", "domain.min", "[0, 0, -inf] m is not a finite vector; allowed finite, each within ±1e6 m"),
         ("domain", "min = [0, 0, -1e7]\nmax = [1, 1, 1]", "domain.min", "[0, 0, -1e7] m is out of range; allowed finite, each within ±1e6 m"),
         ("render", "look = \"ale\"\n[[render.camera]]\nname = \"a\"\nposition = [nan, 0, 0]\ntarget = [0, 0, 0]", "render.camera[0].position", "[NaN, 0, 0] m is not a finite vector; allowed finite, each within ±1e6 m"),
-        ("output", "formats = []", "output.formats", "0 entries; allowed 1 to 2 entries"),
+        ("output", "formats = []", "output.formats", "0 entries; allowed 1 to 3 entries"),
     ];
     for (section, line, field, message) in cases {
         let text = if *section == "fluid" {
@@ -754,4 +754,18 @@ fn preset_set_by_an_override_is_checked_and_used() {
         (b.restitution, l.scene.liquid.gas_diffusivity.si()),
         (0.5, 5e-5)
     );
+}
+
+/// The run's USD stage is made from its PLY frames: "usd" without "ply" is refused, naming both.
+#[test]
+fn usd_output_needs_ply_frames() {
+    let p = problem_at(
+        load(&with("output", "formats = [\"vtk\", \"usd\"]")),
+        "output.formats",
+    );
+    assert_eq!(
+        p.message,
+        "\"usd\" without \"ply\": the run's USD stage is made from its PLY frames; allowed: \"usd\" with \"ply\" (e.g. [\"ply\", \"usd\"])"
+    );
+    assert!(load(&with("output", "formats = [\"ply\", \"usd\"]")).is_ok());
 }
