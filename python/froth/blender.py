@@ -4,8 +4,8 @@ Python module), saved as a .blend.
 The scene is built on the run's USD stage (``froth.usd``; made first when it is missing or
 older than the run's frames), imported with Blender's own USD importer, so every frame streams
 from the stage through Mesh Sequence Cache modifiers and Transform Cache constraints instead
-of being copied into the .blend (which stays a few hundred kilobytes; keep the stage beside
-it). On top of the import:
+of being copied into the .blend (2.7 MB for the 3 s ale preview, most of it the studio's
+packed image, against its stage's 63 MB; keep the stage beside it). On top of the import:
 
 - ``Surface``: the liquid's surface, with the look's beer: a dielectric at the liquid's index
   around its absorbing medium (``froth.render.LOOKS``);
