@@ -20,13 +20,15 @@ def previews(tmp_path_factory):
     root = tmp_path_factory.mktemp("previews")
     runs = {}
 
-    def get(name):
-        if name not in runs:
-            out = root / name
-            rc, _, err = froth_cmd("run", name, "--preview", "--quiet", "--out", out, timeout=900)
+    def get(name, preset=None):
+        key = name if preset is None else f"{name}-{preset}"
+        if key not in runs:
+            out = root / key
+            sets = [] if preset is None else ["--set", f"preset={preset}"]
+            rc, _, err = froth_cmd("run", name, "--preview", *sets, "--quiet", "--out", out, timeout=900)
             assert rc == 0, err
-            runs[name] = out
-        return runs[name]
+            runs[key] = out
+        return runs[key]
 
     return get
 
@@ -65,8 +67,9 @@ def test_the_ale_clears_from_the_bottom(previews):
 def test_a_head_forms_and_the_stouts_reaches_the_lip(previews):
     # Section 4: the stout's pour "is continued for longer so that the glass fills completely
     # and a thicker head is formed all the way to the lip". Both heads are over 2 cm; the
-    # ale's top stays a centimetre below the rim, the stout's reaches it. (Thicker: not yet at
-    # 3.5 s, where both hold the pour's air; docs/reproduction.md, "Where froth differs".)
+    # ale's top stays a centimetre below the rim, the stout's reaches it. (Thicker with the
+    # physical presets: not yet at 3.5 s, where both hold the pour's air; docs/reproduction.md,
+    # "Where froth differs". With the paper's laws it is: the next test.)
     ale, stout = R.head(previews("ale")), R.head(previews("stout"))
     rim_ale, _ = R.glass_rim(previews("ale"))
     rim_stout, _ = R.glass_rim(previews("stout"))
@@ -78,6 +81,17 @@ def test_a_head_forms_and_the_stouts_reaches_the_lip(previews):
     # both still pour, is less. Measured at preview: 54.2 mL against the ale's 69.1.
     at2 = {n: h["volume"][int(np.argmin(np.abs(h["time"] - 2.0)))] for n, h in (("ale", ale), ("stout", stout))}
     assert at2["stout"] < 0.95 * at2["ale"], at2
+
+
+def test_with_the_papers_laws_the_stouts_head_is_the_thicker(previews):
+    # Section 4: the stout's longer pour forms "a thicker head". With Table 1's laws
+    # (`preset=paper`), whose head is nucleated gas alone, the longer pour brings more beer and
+    # so more gas to the glass, and the stout's head ends thicker than the ale's, in height and
+    # in foam. Measured at preview: 39.0 mm and 89 mL against the ale's 34.1 mm and 74 mL.
+    ale, stout = R.head(previews("ale", "paper")), R.head(previews("stout", "paper"))
+    assert ale["height"][-1] > 0.02, ale["height"][-1]
+    assert stout["height"][-1] > 1.07 * ale["height"][-1], (stout["height"][-1], ale["height"][-1])
+    assert stout["volume"][-1] > 1.1 * ale["volume"][-1], (stout["volume"][-1], ale["volume"][-1])
 
 
 def test_the_overpour_runs_over_the_rim(previews):
