@@ -149,3 +149,37 @@ def test_gathered_variants_come_back_through_dask(swept, cluster, tmp_path):
     assert (got / "wedge.json").is_file()
     for f in ("scene.toml", "liquid_00002.ply", "bubbles_00002.ply"):
         assert (got / f).read_bytes() == (out / "restitution-0.3_speed_of_sound-50" / f).read_bytes(), f
+
+
+def test_a_wedge_of_a_scene_without_bubbles_finishes(cluster, tmp_path):
+    # The dam break has no [bubbles]: its head is not 0 (no head) but unknown, null in
+    # wedge.json and an empty cell in wedge.csv, and such a figure does not fail the variant
+    # (wedge.json is strict JSON: a nan there would).
+    import froth
+
+    out = tmp_path / "dam"
+    table = rows_of(froth.wedge("dambreak", vary={"liquid.viscosity.kinematic": ["1e-6", "2e-6"]}, out=out,
+                                preview=True, until=0.04, client=cluster, threads_per_run=1, progress=False,
+                                timeout=300))
+    assert [r["status"] for r in table] == ["done", "done"], table
+    for r in table:
+        assert r["bubbles_created"] == 0
+        assert r["head_height"] is None or r["head_height"] != r["head_height"]  # None, or pandas' nan
+        assert json.loads((out / r["variant"] / "wedge.json").read_text())["head_height"] is None
+    with (out / "wedge.csv").open() as f:
+        assert [row["head_height"] for row in csv.DictReader(f)] == ["", ""]
+
+
+def test_the_head_figure_is_the_foam_layer_froth_measure_finds(early_ale):
+    # Regression: wedge.csv's head was the span of every dry bubble (stats.csv's head_bottom
+    # and head_top): 179 mm at 0.3 s into the ale's pour, over the mug's 165 mm rim, from
+    # bubbles on the floor to a splash. It is now the foam layer `froth measure` finds.
+    from froth import reproduction as R
+    from froth.wedge import _summary
+
+    h = R.head(early_ale)
+    assert h["height"][-1] > 0
+    got = _summary(early_ale)["head_height"]
+    assert got == h["height"][-1]
+    rim, _ = R.glass_rim(early_ale)
+    assert h["top"][-1] < rim

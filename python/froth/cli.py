@@ -517,8 +517,10 @@ def _wedge(args) -> int:
         return EXIT_SCENE
     rows = table.to_dict("records") if hasattr(table, "to_dict") else table
     for r in rows:
+        h = r.get("head_height")
+        head = "no bubble frames" if h is None or h != h else f"head {1e3 * h:.1f} mm"  # pandas reads None as nan
         print(f"{r['variant']}: {r['status']}" + (f" ({r['error']})" if r.get("error") else
-                                                 f", {r['bubbles_created']} bubbles, head {1e3 * r['head_height']:.1f} mm"))
+                                                 f", {r['bubbles_created']} bubbles, {head}"))
     bad = sum(r["status"] != "done" for r in rows)
     print(f"froth: {len(rows) - bad} of {len(rows)} variants done -> {args.out}/wedge.csv, contact_sheet.png")
     return EXIT_SIM if bad else 0

@@ -272,6 +272,15 @@ def head(run_dir: str | os.PathLike) -> dict:
     return {"time": a[:, 0], "bottom": a[:, 1], "top": a[:, 2], "height": a[:, 2] - a[:, 1], "volume": a[:, 3]}
 
 
+def final_head(run_dir: str | os.PathLike) -> tuple[float, float]:
+    """The bottom and top [m] of the head's foam layer (`head_layer`) in the run's last bubble
+    frame; (nan, nan) without dry bubbles or bubble frames."""
+    run = _run(run_dir)
+    frames = frame_numbers(run, "bubbles")
+    c = _bubbles(run, frames[-1]) if frames else None
+    return _layer(run, frames[-1], c) if c is not None else (math.nan, math.nan)
+
+
 def rim_crossing(run_dir: str | os.PathLike, solid: str | None = None) -> dict:
     """Per frame: `time`, `above` (dry bubbles whose centre is above the rim), `outside`
     (dry bubbles outside the glass's outer wall and below its rim: foam running down the

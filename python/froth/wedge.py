@@ -140,16 +140,29 @@ def _summary(run_dir: Path) -> dict:
         rows = list(csv.DictReader(f))
     last = rows[-1]
 
-    def num(k: str) -> float:
+    def num(k: str) -> float | None:
+        """A figure of the last row; None (JSON null, an empty CSV cell) where the run has none
+        or it is not finite: a scene without [bubbles] has no bubble columns."""
         try:
-            return float(last[k])
-        except (KeyError, ValueError):
-            return math.nan
+            v = float(last[k])
+        except (KeyError, TypeError, ValueError):
+            return None
+        return v if math.isfinite(v) else None
 
-    created = sum(num(k) for k in ("n_nucleated", "n_entrained", "n_sourced"))
-    top, bottom = num("head_top"), num("head_bottom")
-    return {"bubbles_created": int(created) if math.isfinite(created) else 0,
-            "head_height": top - bottom if math.isfinite(top) and math.isfinite(bottom) else 0.0,
+    created = sum(num(k) or 0.0 for k in ("n_nucleated", "n_entrained", "n_sourced"))
+    # The head as `froth measure` finds it, its foam layer: stats.csv's head_bottom and head_top
+    # span every dry bubble (the first and last percentile), a splash and foam on the glass's
+    # floor included; early in a pour that read 179 mm, over the rim. No head without dry
+    # bubbles (0); none known without bubble frames (None: no [bubbles], or no "ply" output).
+    from froth.frames import frame_numbers
+    from froth.reproduction import final_head
+
+    height: float | None = None
+    if frame_numbers(run_dir, "bubbles"):
+        bottom, top = final_head(run_dir)
+        height = top - bottom if math.isfinite(top) and math.isfinite(bottom) else 0.0
+    return {"bubbles_created": int(created),
+            "head_height": height,
             "gas_released": num("gas_released"), "sim_time": num("time"), "wall_s": num("wall_s")}
 
 
@@ -385,7 +398,7 @@ def _figure_plots(out: Path, table: list[dict], varied: list[str]) -> None:
         fig, axes = plt.subplots(1, len(varied), figsize=(4.2 * len(varied), 3.2), squeeze=False)
         for ax, name in zip(axes[0], varied):
             xs = [r.get(name) for r in done]
-            ys = [float(r.get(fig_name, math.nan)) for r in done]
+            ys = [math.nan if r.get(fig_name) is None else float(r[fig_name]) for r in done]
             try:
                 xv = [float(x) for x in xs]
                 ax.plot(xv, ys, "o")
