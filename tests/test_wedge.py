@@ -151,7 +151,7 @@ def test_gathered_variants_come_back_through_dask(swept, cluster, tmp_path):
         assert (got / f).read_bytes() == (out / "restitution-0.3_speed_of_sound-50" / f).read_bytes(), f
 
 
-def test_a_wedge_of_a_scene_without_bubbles_finishes(cluster, tmp_path):
+def test_a_wedge_of_a_scene_without_bubbles_finishes(cluster, tmp_path, recwarn):
     # The dam break has no [bubbles]: its head is not 0 (no head) but unknown, null in
     # wedge.json and an empty cell in wedge.csv, and such a figure does not fail the variant
     # (wedge.json is strict JSON: a nan there would).
@@ -168,6 +168,8 @@ def test_a_wedge_of_a_scene_without_bubbles_finishes(cluster, tmp_path):
         assert json.loads((out / r["variant"] / "wedge.json").read_text())["head_height"] is None
     with (out / "wedge.csv").open() as f:
         assert [row["head_height"] for row in csv.DictReader(f)] == ["", ""]
+    # Its contact sheet's bubble plots say "no bubbles": no empty legend and its warning.
+    assert not [w for w in recwarn.list if "legend" in str(w.message)], [str(w.message) for w in recwarn.list]
 
 
 def test_the_head_figure_is_the_foam_layer_froth_measure_finds(early_ale):

@@ -77,7 +77,10 @@ def _counts(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
     ax.set_xlabel("time [s]")
     ax.set_ylabel("bubbles")
     ax.set_title("Bubble counts")
-    ax.legend(fontsize=8)
+    if ax.get_lines():
+        ax.legend(fontsize=8)
+    else:  # a run without bubbles (a dam break): say so, not an empty legend and its warning
+        ax.text(0.5, 0.5, "no bubbles", ha="center", va="center", transform=ax.transAxes)
 
 
 def _gas(ax, st: dict, levels: np.ndarray, sizes: list) -> None:
