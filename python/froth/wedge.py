@@ -136,17 +136,14 @@ def _or(get, fallback):
 
 def _summary(run_dir: Path) -> dict:
     """The wedge's figures of a finished run, from its stats.csv's last row."""
-    with (run_dir / "stats.csv").open() as f:
-        rows = list(csv.DictReader(f))
-    last = rows[-1]
+    from froth.frames import read_stats
+
+    st = read_stats(run_dir)
 
     def num(k: str) -> float | None:
         """A figure of the last row; None (JSON null, an empty CSV cell) where the run has none
         or it is not finite: a scene without [bubbles] has no bubble columns."""
-        try:
-            v = float(last[k])
-        except (KeyError, TypeError, ValueError):
-            return None
+        v = float(st[k][-1]) if k in st else math.nan
         return v if math.isfinite(v) else None
 
     created = sum(num(k) or 0.0 for k in ("n_nucleated", "n_entrained", "n_sourced"))

@@ -22,18 +22,15 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
 from froth import reproduction as R  # noqa: E402
-from froth.frames import read_ply, run_scene  # noqa: E402
+from froth.frames import read_ply  # noqa: E402
 
 HALF_WIDTH = 4e-3  # the slab's half thickness [m]: a few particle diameters at the paper's scale
 
 
 def _stream(run: Path) -> tuple[np.ndarray, float] | None:
     """The first pour emitter's (x, y) and radius [m], from the run's scene."""
-    scene = R._scene(run)
-    for e in scene.get("emitter", []):
-        if e.get("type") == "pour":
-            return np.asarray(e["position"][:2], float), 0.5 * float(e["diameter"])
-    return None
+    e = R._pour(run)
+    return None if e is None else (np.asarray(e["position"][:2], float), 0.5 * float(e["diameter"]))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,8 +51,7 @@ def main(argv: list[str] | None = None) -> int:
 
     fig, axes = plt.subplots(len(a.runs), len(frames), figsize=(2.6 * len(frames), 3.9 * len(a.runs)), squeeze=False)
     for row, run in zip(axes, a.runs):
-        run_scene(run)  # a run directory froth wrote, its scene checked
-        axis, rim, outer = R._glass(R._run(run))
+        axis, rim, outer = R._glass(R._run(run))  # a run directory froth wrote, its scene checked
         stream = _stream(run)
         times = R._times(run)
         for ax, f in zip(row, frames):
