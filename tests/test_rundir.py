@@ -403,3 +403,62 @@ def test_camera_named_like_a_path_renders_inside_the_run_directory(tmp_path):
     assert rc == 2 and "render.camera[0].name" in err and "cannot be part of a file name" in err, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cam.toml"]
     assert "/" not in dir_name("../../up") and not dir_name("../../up").startswith(".")
+
+
+def test_a_run_directory_in_use_is_refused_by_a_second_run_and_a_resume(tmp_path):
+    """Regression: a second `froth run --out DIR` (or `--resume DIR`) into a directory a live
+    run writes emptied it, or cut its frames after a checkpoint, under the first run (two
+    reproduce.sh on one OUT did it). The live run holds the directory (`hold_run_dir`); the
+    second is refused with exit 2, naming the process, and touches nothing. Once the holder is
+    gone, killed included, the directory is free again."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from conftest import TINY_RUN
+
+    scene = tmp_path / "tiny.toml"
+    scene.write_text(TINY_RUN.replace("end_time = 0.1", "end_time = 1000.0"))
+    run = tmp_path / "run"
+    live = subprocess.Popen([sys.executable, "-m", "froth.cli", "run", scene, "--out", run, "--quiet"],
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (run / "liquid_00003.ply").is_file():
+            assert live.poll() is None, live.stderr.read()
+            assert time.monotonic() < deadline, "the live run wrote no frame 3 in 2 min"
+            time.sleep(0.05)
+        written = {n: (run / n).read_bytes() for n in ("scene.toml", "liquid_00000.ply", "liquid_00001.ply",
+                                                       "bubbles_00002.ply", "checkpoints/frame_00000.ckpt")}
+        for args in (("run", scene, "--out", run, "--until", "0.05", "--quiet"), ("run", "--resume", run, "--quiet")):
+            rc, _, err = froth_main(*args)
+            assert rc == 2, (args, err)
+            assert f"{run}: in use by a froth run (process {live.pid} holds .froth-run.lock there)" in err, err
+            for n, data in written.items():
+                assert (run / n).is_file() and (run / n).read_bytes() == data, f"{args}: {n} changed under the live run"
+        assert live.poll() is None, "the live run goes on"
+    finally:
+        os.kill(live.pid, signal.SIGKILL)
+        live.wait()
+    rc, _, err = froth_main("run", scene, "--out", run, "--until", "0.05", "--quiet")
+    assert rc == 0, err
+    assert sorted(p.name for p in run.glob("liquid_0*.ply")) == ["liquid_00000.ply", "liquid_00001.ply"]
+
+
+def test_one_process_may_run_into_the_same_directory_again(tmp_path):
+    """The hold goes with the run that took it: the Python API runs twice into one directory,
+    and a run whose scene fails to start leaves the directory free."""
+    import froth
+    from conftest import TINY_RUN
+    from froth.frames import _HELD
+
+    scene = tmp_path / "tiny.toml"
+    scene.write_text(TINY_RUN)
+    d = tmp_path / "again"
+    for _ in range(2):
+        sim = froth.Simulation(froth.Scene(scene).set("simulation.end_time", 0.05))
+        sim.run(out=d, progress=False)
+        assert d.resolve() not in _HELD
+    assert (d / "liquid_00001.ply").is_file()

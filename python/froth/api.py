@@ -400,7 +400,7 @@ class Simulation:
                 if on_frame is not None:
                     on_frame(self, k)
             return n
-        from froth.frames import prepare_run_dir
+        from froth.frames import prepare_run_dir, release_run_dir
         from froth.run import _Run, write_text_atomic
 
         if self.world.time != 0.0:
@@ -409,9 +409,14 @@ class Simulation:
             raise ArgumentError(f"until: {until} s with out: a written run goes to the scene's end "
                              f"({self.scene.end_time:g} s); set it with scene.set('simulation.end_time', {until})")
         out_dir = prepare_run_dir(out, self.scene.name, self.scene.path.stem, self.scene.preview)
-        write_text_atomic(out_dir / "scene.toml", self.scene.to_toml())
         hook = None if on_frame is None else (lambda frame: on_frame(self, frame))
-        return _Run(self.world, self.scene.engine, out_dir, progress, on_frame=hook).go()
+        try:
+            write_text_atomic(out_dir / "scene.toml", self.scene.to_toml())
+            r = _Run(self.world, self.scene.engine, out_dir, progress, on_frame=hook)
+        except BaseException:
+            release_run_dir(out_dir)
+            raise
+        return r.go()
 
     def save(self, path: str | os.PathLike) -> None:
         """Saves the whole state (random generators included) to the checkpoint file `path`;

@@ -375,11 +375,61 @@ def _derived(run_dir: Path) -> list[Path]:
     return out
 
 
+# The file a run holds locked while it writes its directory (`hold_run_dir`).
+HOLD_NAME = ".froth-run.lock"
+# Run directories this process holds, by resolved path: their open lock files.
+_HELD: dict[Path, object] = {}
+
+
+def hold_run_dir(run_dir: Path) -> None:
+    """Takes the run directory for this process until `release_run_dir`: an exclusive lock
+    (flock) on its HOLD_NAME file, which the system drops when the process ends, killed or not.
+    A second `froth run --out` or `--resume` into a directory a live run writes would empty it
+    or cut its frames under it; it is refused instead, naming the process that holds it. Again
+    in the process that holds it, it is a no-op. Where the filesystem has no locks (some network
+    mounts), the run goes on unguarded, saying so."""
+    key = run_dir.resolve()
+    if key in _HELD:
+        return
+    import fcntl
+
+    path = run_dir / HOLD_NAME
+    try:
+        f = open(path, "a+", encoding="ascii", errors="replace")
+    except OSError as e:
+        raise OSError(e.errno, f"cannot open {path}, the run directory's lock: {e.strerror or e}") from None
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.seek(0)
+        who = f.read(32).strip()
+        f.close()
+        by = f"process {who}" if who.isdigit() else "another process"
+        raise RunDirError(f"{run_dir}: in use by a froth run ({by} holds {HOLD_NAME} there); wait for it to end, "
+                          f"stop it, or write to another --out") from None
+    except OSError as e:
+        print(f"froth: warning: {path}: cannot be locked ({e.strerror or e}); nothing stops a second run "
+              f"from writing {run_dir} while this one does", file=sys.stderr)
+    f.seek(0)
+    f.truncate()
+    f.write(f"{os.getpid()}\n")
+    f.flush()
+    _HELD[key] = f
+
+
+def release_run_dir(run_dir: Path) -> None:
+    """Gives back what `hold_run_dir` took (its lock file stays, unlocked)."""
+    f = _HELD.pop(run_dir.resolve(), None)
+    if f is not None:
+        f.close()
+
+
 def prepare_run_dir(out: str | os.PathLike | None, name: str, fallback: str, preview: bool) -> Path:
     """The directory a new run writes: `out`, or the default `out/NAME[-preview]`
-    (`default_run_dir`); made if missing, and emptied of everything froth derived from an
-    earlier run in it (`_derived`, and a `checkpoints/` folder where the directory holds an
-    earlier run's scene.toml), saying so on stderr. Other files are left alone."""
+    (`default_run_dir`); made if missing, held for this process (`hold_run_dir`; the run
+    releases it when it ends), and emptied of everything froth derived from an earlier run in
+    it (`_derived`, and a `checkpoints/` folder where the directory holds an earlier run's
+    scene.toml), saying so on stderr. Other files are left alone."""
     if out is not None and os.fspath(out) == "":
         raise RunDirError("--out '': an empty path; give a directory, or leave --out out for out/NAME")
     run_dir = Path(out) if out is not None else default_run_dir(name, fallback, preview)
@@ -390,6 +440,7 @@ def prepare_run_dir(out: str | os.PathLike | None, name: str, fallback: str, pre
         raise OSError(f"cannot make the run directory {run_dir}: a file of that name is in the way") from None
     except OSError as e:
         raise OSError(e.errno, f"cannot make the run directory {run_dir}: {e.strerror or e}") from None
+    hold_run_dir(run_dir)  # before anything of an earlier run goes: it may still be writing
     old = _derived(run_dir)
     stems = solid_stems(run_dir)
     checkpoints = run_dir / "checkpoints"

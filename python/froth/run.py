@@ -15,7 +15,8 @@ from pathlib import Path
 
 from froth import _froth
 from froth.errors import FrothError
-from froth.frames import FRAME_RE, PARTIAL_RE, STAGE_NAME, keep_whole_frames, prepare_run_dir, solid_file, solid_stems
+from froth.frames import (FRAME_RE, PARTIAL_RE, STAGE_NAME, hold_run_dir, keep_whole_frames, prepare_run_dir, release_run_dir,
+                          solid_file, solid_stems)
 from froth.scenes_index import scene_path
 from froth.solids import pvd_entries, run_solids, write_solids
 
@@ -141,10 +142,15 @@ def run(
     sc = _froth.load_scene(str(path), overrides, preview)
     # The run directory, emptied of everything froth derived from an earlier run in it.
     out_dir = prepare_run_dir(out, sc.name, path.stem, preview)
-    write_text_atomic(out_dir / "scene.toml", sc.to_toml())
-    world = _froth.World(sc, threads, seed)
-    _note_threads(world, threads)
-    return _Run(world, sc, out_dir, progress).go()
+    try:
+        write_text_atomic(out_dir / "scene.toml", sc.to_toml())
+        world = _froth.World(sc, threads, seed)
+        _note_threads(world, threads)
+        r = _Run(world, sc, out_dir, progress)
+    except BaseException:
+        release_run_dir(out_dir)
+        raise
+    return r.go()
 
 
 def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) -> RunResult:
@@ -156,6 +162,18 @@ def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) 
     if not scene_file.is_file():
         raise ResumeError(f"{out_dir}: no scene.toml: not a run directory written by `froth run`")
     sc = _froth.load_scene(str(scene_file))
+    hold_run_dir(out_dir)  # its frames after the checkpoint go below: not under a live run
+    try:
+        r = _resume_run(out_dir, threads, sc, progress)
+    except BaseException:
+        release_run_dir(out_dir)
+        raise
+    return r.go()
+
+
+def _resume_run(out_dir: Path, threads: int, sc, progress: bool) -> _Run:
+    """The frame loop of `resume`, set at the newest good checkpoint, with the run directory cut
+    back to it."""
     world, ck, damaged = _froth.World.resume(str(out_dir), threads, sc)
     for d in damaged:
         print(f"froth: warning: skipping a damaged checkpoint: {d}", file=sys.stderr)
@@ -180,7 +198,7 @@ def resume(run_dir: str | os.PathLike, threads: int = 0, progress: bool = True) 
                 p.unlink()
     r = _Run(world, sc, out_dir, progress)
     r.resume_from(frame, list(ck["frame_times"]), rows)
-    return r.go()
+    return r
 
 
 class ResumeError(FrothError):
@@ -328,6 +346,8 @@ class _Run:
             if note:
                 e.add_note(note)
             raise
+        finally:
+            release_run_dir(self.out_dir)
 
     def _loop(self) -> RunResult:
         world, n_frames = self.world, self.n_frames
