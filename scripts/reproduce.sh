@@ -7,13 +7,16 @@
 #   bash scripts/reproduce.sh                 # everything, into out/reproduce
 #   bash scripts/reproduce.sh ale tank        # only these scenes
 #   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution (and preview renders), into out/reproduce-preview
+#   THREADS=1 bash scripts/reproduce.sh stout # each run on one core (default 0: all), e.g. two scenes at once
+#   SETUP=0 bash scripts/reproduce.sh ale     # without scripts/setup.sh first: beside a running reproduce.sh,
+#                                             # whose engine library a rebuild would replace under it
 #
 # Each run's wall time and peak memory (GNU time) go into OUT/usage.tsv. A run that finished
 # before is kept (delete its directory to run it again); one that was interrupted resumes from
 # its newest checkpoint (`froth run --resume`; its usage row is then the resumed part alone).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+[ "${SETUP:-1}" = 0 ] || bash scripts/setup.sh
 FROTH=.venv/bin/froth
 case "${PREVIEW:-0}" in
   0) PREVIEW_ARGS=(); RENDER_ARGS=(); OUT=${OUT:-out/reproduce} ;;
@@ -38,12 +41,13 @@ for scene in "${SCENES[@]}"; do
     [ "$preset" = paper ] && sets=(--set preset=paper)
     if compgen -G "$dir/checkpoints/*.ckpt" > /dev/null; then
       echo "froth: $dir was interrupted; resuming it"
-      /usr/bin/time -f '%e %M' -o "$OUT/.time" "$FROTH" run --resume "$dir"
+      /usr/bin/time -f '%e %M' -o "$dir.time" "$FROTH" run --resume "$dir" --threads "${THREADS:-0}"
     else
       rm -rf "$dir"
-      /usr/bin/time -f '%e %M' -o "$OUT/.time" "$FROTH" run "$scene" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir"
+      /usr/bin/time -f '%e %M' -o "$dir.time" "$FROTH" run "$scene" --threads "${THREADS:-0}" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir"
     fi
-    read -r wall kb < "$OUT/.time"
+    read -r wall kb < "$dir.time"
+    rm -f "$dir.time"
     printf '%s\t%s\t%s\n' "$dir" "$wall" "$((kb / 1024))" >> "$USAGE"
     touch "$dir/.done"
   done

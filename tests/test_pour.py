@@ -30,3 +30,38 @@ def test_poured_liquid_packs_to_rest_density():
     # mug then overflowed); without it the bulk is within 0.2 % of rest. Tolerance 1 %: the
     # density solve's own error is 0.05 %.
     assert abs(rho / rho0 - 1.0) < 0.01, f"bulk density {rho:.1f} against rest {rho0}"
+
+
+def _pour_at(no_slip: bool | None, t: float = 0.3):
+    """The ale's pour, liquid only, at 1.6 mm particles (twice the paper's 0.8 mm, an eighth as
+    many), to `t`: the far side's liquid height (95th percentile of the particles in the half
+    of the glass away from the stream, out of the stream's column) and the median speed of the
+    liquid out of the stream. `no_slip` None: the scene's own glass."""
+    sets = [("bubbles.enabled", "false"), ("simulation.end_time", repr(t)), ("liquid.particle_radius", "0.0016")]
+    if no_slip is not None:
+        sets.append(("solid[0].no_slip", "true" if no_slip else "false"))
+    world = froth.World(froth.load_scene(str(froth.scene_path("ale")), sets, False), 0)
+    run_to(world, t)
+    x, v = world.positions(), world.velocities()
+    out_of_stream = np.hypot(x[:, 0] + 0.03, x[:, 1]) > 0.012  # the stream falls at x = -3 cm
+    far = out_of_stream & (x[:, 0] > 0.0)
+    return float(np.percentile(x[far, 2], 95)), float(np.median(np.linalg.norm(v[out_of_stream], axis=1)))
+
+
+def test_the_pours_glass_holds_the_beer_it_wets():
+    # Regression: the pour scenes' mug was free-slip (a solid's default), and at the paper's
+    # scale the stream, landing at 2.6 m/s along the wall, ran across the floor and up the far
+    # wall as a sheet that nothing slowed: over the rim within 0.7 s, 1 % of the beer and 1,963
+    # foam bubbles over it (docs/reproduction.md, "At the paper's scale: the ale, and the
+    # glass's walls"). Beer wets glass and does not slip on it: the scenes' glass is no-slip,
+    # with the beer's own viscosity. Measured here at 0.3 s: free slip 82 mm far-side height
+    # and 0.93 m/s, the scene's glass 41 mm and 0.39 m/s (the full-resolution runs at 0.7 s:
+    # 143 against 66 mm, 0.64 against 0.22 m/s).
+    free_height, free_speed = _pour_at(False)
+    height, speed = _pour_at(None)
+    assert height < 0.7 * free_height, (height, free_height)
+    assert speed < 0.6 * free_speed, (speed, free_speed)
+    for name in ("ale", "stout", "overpour"):
+        scene = froth.Scene(name)
+        assert scene.get("solid[0].no_slip") is True, name
+        assert scene.get("liquid.wall_viscosity") == scene.get("liquid.viscosity.kinematic"), name
