@@ -137,7 +137,7 @@ def test_froth_measure_reads_every_preview(previews, tmp_path):
     rows = json.loads(out.read_text(), parse_constant=_no_constant)
     assert [r["run"] for r in rows] == [str(r) for r in runs]
     ale, stout, over, tank = rows
-    for key in ("nucleation_rate_during", "nucleation_rate_after", "plume_side_ratio", "wet_upper_third",
+    for key in ("nucleation_rate_during", "nucleation_rate_after", "plume_side_ratio", "plume_column_ratio", "wet_upper_third",
                 "nucleation_wall_distance_p90", "head_height_at_2s", "foam_volume_at_2s"):
         assert ale[key] is not None, key
     assert over["foam_clinging_end"] > 0 and over["first_over_rim"] is not None
@@ -192,3 +192,43 @@ def test_a_contact_sheet_lays_out_and_labels_its_images(tmp_path):
     with pytest.raises(RunDirError, match="bad.png"):
         contact_sheet([bad], ["x"], tmp_path / "t.png", columns=1)
     assert main([str(tmp_path / "u.png"), f"{bad}=x"]) == 2
+
+
+def _rewrite_bubbles(path, cols: dict) -> None:
+    """Replaces a bubble frame's points with `cols` (name -> values; others 0), keeping its
+    header's properties and types."""
+    from froth.frames import _PLY_TYPES
+
+    data = path.read_bytes()
+    end = data.index(b"end_header\n") + len(b"end_header\n")
+    lines = data[:end].decode().splitlines()
+    props = [(l.split()[2], _PLY_TYPES[l.split()[1]]) for l in lines if l.startswith("property")]
+    n = len(next(iter(cols.values())))
+    a = np.zeros(n, np.dtype(props))
+    for name in a.dtype.names:
+        a[name] = cols.get(name, 0)
+    head = "\n".join(f"element vertex {n}" if l.startswith("element vertex") else l for l in lines) + "\n"
+    path.write_bytes(head.encode() + a.tobytes())
+
+
+def test_the_plume_column_counts_the_bubbles_under_the_stream(tmp_path):
+    # `reproduction.plume`'s column: wet bubbles within PLUME_COLUMN of the stream's axis
+    # against as near its mirror image across the glass. Four bubbles put by hand in a frame of
+    # a pour: two under the stream (one of them dry, not counted), one across the glass, one
+    # in neither column, on the far half.
+    rc, _, err = froth_cmd("run", "ale", "--preview", "--until", "0.5", "--out", tmp_path / "run", "--quiet")
+    assert rc == 0, err
+    run = tmp_path / "run"
+    stream = np.array(R._pour(run)["position"][:2], float)
+    axis, _, _ = R._glass(run)
+    across = 2 * axis - stream
+    _rewrite_bubbles(run / "bubbles_00012.ply", {
+        "x": np.array([stream[0], stream[0] + 0.01, across[0], axis[0] + 0.01]),
+        "y": np.array([stream[1], stream[1], across[1], axis[1] + 0.03]),
+        "z": np.full(4, 0.05), "id": np.arange(4), "radius": np.full(4, 5e-4),
+        "dry": np.array([0, 1, 0, 0]), "age": np.ones(4), "gas": np.full(4, 1e-12), "site": np.full(4, -1)})
+    p = R.plume(run)
+    i = int(np.argmin(np.abs(p["time"] - 0.4)))
+    assert abs(p["time"][i] - 0.4) < 1e-9, p["time"]
+    assert (p["column"][i], p["mirror"][i], p["column_ratio"][i]) == (1, 1, 1.0), p
+    assert (p["near"][i], p["far"][i]) == (1, 2), p

@@ -10,7 +10,8 @@ checks in the tests, `froth measure` and `scripts/reproduce.sh`:
 - `wall_nucleation`: how far from the solids the bubbles the sites have just released are;
 - `head`: the head's bottom, top, height and volume over time (its foam layer in the frames);
 - `rim_crossing`: dry foam above a glass's rim and outside its wall (the overpour);
-- `plume`: wet bubbles in the glass's half on the stream's side against the other half;
+- `plume`: wet bubbles in the glass's half on the stream's side against the other half, and in
+  the column under the stream against the same column across the glass;
 - `clearing`: wet bubbles in the lower, middle and upper thirds of the beer under the head;
 - `cloud_under`: bubbles below a moving object against the same depth band beside it (the
   tank, Fig. 3).
@@ -36,6 +37,11 @@ YOUNG = 0.005
 #: A dry bubble outside a glass whose surface is this close to the glass's outer wall clings
 #: to it [m].
 CLINGING = 0.003
+
+#: The plume's column: wet bubbles in the glass within this horizontal distance of the
+#: stream's axis [m] (the ale's stream is 16 mm across), against as far from its mirror image
+#: across the glass's axis.
+PLUME_COLUMN = 0.015
 
 #: A head's layer: the horizontal slabs around its fullest that hold at least this share of
 #: the fullest slab's foam (gas and film liquid).
@@ -320,31 +326,40 @@ def _in_glass(c: dict, axis: np.ndarray, rim: float, outer: float) -> np.ndarray
 
 def plume(run_dir: str | os.PathLike) -> dict:
     """The plume where the stream meets the glass, per frame while the first pour runs (from a
-    tenth of a second on): `time`, and wet bubbles inside the glass in its half on the stream's
+    tenth of a second on): `time`; wet bubbles inside the glass in its half on the stream's
     side (`near`: the side the stream's axis is offset to from the glass's) and in the other
-    (`far`), and `ratio` near/far (the two halves hold the same liquid). Empty arrays when the
-    scene has no pour or the stream falls on the glass's axis."""
+    (`far`), and `ratio` near/far (the two halves hold the same liquid); and wet bubbles in the
+    glass within `PLUME_COLUMN` of the stream's axis (`column`, the plume itself: the pour
+    falls straight down) and of its mirror image across the glass's axis (`mirror`, clipped by
+    the glass as the column is), and `column_ratio` column/mirror. Half the glass holds the
+    bubbles the circulation carries round it as well as the plume; the column holds the plume.
+    Empty arrays when the scene has no pour or the stream falls on the glass's axis."""
     run = _run(run_dir)
     pour = _pour(run)
     axis, rim, outer = _glass(run)
-    empty = {k: np.zeros(0) for k in ("time", "near", "far", "ratio")}
+    keys = ("time", "near", "far", "ratio", "column", "mirror", "column_ratio")
+    empty = {k: np.zeros(0) for k in keys}
     if pour is None:
         return empty
     offset = np.asarray(pour["position"][:2], float) - axis
     if not np.hypot(*offset) > 0:
         return empty
     side = offset / np.hypot(*offset)
+    stream, across = axis + offset, axis - offset
     start, stop = float(pour["start"]), float(pour["stop"])
     rows = []
     for _, t, c in _frames(run):
         if not (start + 0.1 <= t < stop):
             continue
         wet = ~c["dry"].astype(bool) & _in_glass(c, axis, rim, outer)
-        s = (c["x"][wet] - axis[0]) * side[0] + (c["y"][wet] - axis[1]) * side[1]
+        x, y = c["x"][wet], c["y"][wet]
+        s = (x - axis[0]) * side[0] + (y - axis[1]) * side[1]
         near, far = int((s > 0).sum()), int((s < 0).sum())
-        rows.append((t, near, far, near / far if far else math.nan))
-    a = np.array(rows, dtype=float).reshape(-1, 4)
-    return {"time": a[:, 0], "near": a[:, 1], "far": a[:, 2], "ratio": a[:, 3]}
+        col = int((np.hypot(x - stream[0], y - stream[1]) < PLUME_COLUMN).sum())
+        mir = int((np.hypot(x - across[0], y - across[1]) < PLUME_COLUMN).sum())
+        rows.append((t, near, far, near / far if far else math.nan, col, mir, col / mir if mir else math.nan))
+    a = np.array(rows, dtype=float).reshape(-1, len(keys))
+    return {k: a[:, i] for i, k in enumerate(keys)}
 
 
 def clearing(run_dir: str | os.PathLike, frame: int | None = None) -> dict | None:
@@ -486,6 +501,7 @@ def summary(run_dir: str | os.PathLike) -> dict:
         if len(pl["time"]) and window is not None:
             late = pl["time"] >= 0.5 * (window[0] + min(window[1], out["time"]))
             out["plume_side_ratio"] = _median(pl["ratio"][late])
+            out["plume_column_ratio"] = _median(pl["column_ratio"][late])
         cl = clearing(run)
         if cl is not None:
             out.update({f"wet_{k}_third": cl[k] for k in ("lower", "middle", "upper")})
@@ -510,6 +526,7 @@ _UNITS = {
     "head_top_end": ("head's top at the end", 1e3, "mm"),
     "foam_volume_end": ("foam (dry bubbles' gas and films) at the end", 1e6, "mL"),
     "plume_side_ratio": ("wet bubbles on the stream's side over the other side, the pour's second half (median)", 1, ""),
+    "plume_column_ratio": ("wet bubbles in the column under the stream over the same column across the glass, the pour's second half (median)", 1, ""),
     "first_over_rim": ("a twentieth of the foam outside the glass at", 1, "s"),
 }
 

@@ -1,7 +1,7 @@
-"""A vertical slice through a pour: the liquid particles and dry bubbles within a few
-millimetres of a plane through the glass's axis, frame by frame, one row per run.
+"""A vertical slice through a pour: the liquid particles, wet bubbles and dry bubbles within a
+few millimetres of a plane through the glass's axis, frame by frame, one row per run.
 
-    .venv/bin/python validation/reproduction/slice.py OUT.png RUN_DIR [RUN_DIR ...] --frames 6,10,14,18,21
+    .venv/bin/python validation/reproduction/slice.py OUT.png RUN_DIR [RUN_DIR ...] --frames 6,10,14,18,21 [--labels A,B]
 
 It shows how the beer fills the glass: where the stream lands, how high the liquid climbs the
 far wall, where the foam sits. docs/reproduction.md ("At the paper's scale: the ale") compares
@@ -38,7 +38,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("out", type=Path, help="the PNG to write")
     ap.add_argument("runs", type=Path, nargs="+", help="run directories written by `froth run`")
     ap.add_argument("--frames", required=True, help="comma-separated frame numbers")
+    ap.add_argument("--labels", help="comma-separated row titles, one a run (default: the run directories' names)")
     a = ap.parse_args(argv)
+    labels = [r.name for r in a.runs] if a.labels is None else a.labels.split(",")
+    if len(labels) != len(a.runs):
+        print(f"slice: --labels {a.labels!r}: {len(labels)} labels for {len(a.runs)} runs; allowed one a run", file=sys.stderr)
+        return 2
     try:
         frames = [int(f) for f in a.frames.split(",")]
     except ValueError:
@@ -50,7 +55,7 @@ def main(argv: list[str] | None = None) -> int:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(len(a.runs), len(frames), figsize=(2.6 * len(frames), 3.9 * len(a.runs)), squeeze=False)
-    for row, run in zip(axes, a.runs):
+    for row, run, label in zip(axes, a.runs, labels):
         axis, rim, outer = R._glass(R._run(run))  # a run directory froth wrote, its scene checked
         stream = _stream(run)
         times = R._times(run)
@@ -60,15 +65,17 @@ def main(argv: list[str] | None = None) -> int:
             b = read_ply(run / f"bubbles_{f:05d}.ply", {"x": "f", "y": "f", "z": "f", "dry": "i"})
             m = np.abs(c["y"] - axis[1]) < HALF_WIDTH
             ax.scatter(c["x"][m] - axis[0], c["z"][m], s=0.15, c="tab:blue", linewidths=0)
-            mb = (np.abs(b["y"] - axis[1]) < HALF_WIDTH) & (b["dry"] == 1)
-            ax.scatter(b["x"][mb] - axis[0], b["z"][mb], s=0.3, c="tab:red", linewidths=0)
+            slab = np.abs(b["y"] - axis[1]) < HALF_WIDTH
+            for dry, colour in ((0, "tab:orange"), (1, "tab:red")):
+                mb = slab & (b["dry"] == dry)
+                ax.scatter(b["x"][mb] - axis[0], b["z"][mb], s=0.3, c=colour, linewidths=0)
             ax.axhline(rim, c="k", lw=0.5)
             for s in (-outer, outer):
                 ax.axvline(s, c="k", lw=0.5)
             ax.set_xlim(-1.6 * outer, 1.6 * outer)
             ax.set_ylim(0, rim * 1.5)
             ax.set_aspect("equal")
-            ax.set_title(f"{run.name}, t = {times.get(f, float('nan')):.2f} s", fontsize=8)
+            ax.set_title(f"{label}, t = {times.get(f, float('nan')):.2f} s", fontsize=8)
             ax.set_xticks([-outer, 0.0, outer])
             ax.tick_params(labelsize=7)
             away = np.ones(len(c["x"]), bool)
