@@ -13,7 +13,8 @@
 #
 # Each run's wall time and peak memory (GNU time) go into OUT/usage.tsv. A run that finished
 # before is kept (delete its directory to run it again); one that was interrupted resumes from
-# its newest checkpoint (`froth run --resume`; its usage row is then the resumed part alone).
+# its newest checkpoint (`froth run --resume`); each part of a run has its row, the stopped ones
+# marked "(stopped, exit N)".
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ "${SETUP:-1}" = 0 ] || bash scripts/setup.sh
@@ -39,15 +40,22 @@ for scene in "${SCENES[@]}"; do
     fi
     sets=()
     [ "$preset" = paper ] && sets=(--set preset=paper)
+    rc=0
     if compgen -G "$dir/checkpoints/*.ckpt" > /dev/null; then
       echo "froth: $dir was interrupted; resuming it"
-      /usr/bin/time -f '%e %M' -o "$dir.time" "$FROTH" run --resume "$dir" --threads "${THREADS:-0}"
+      /usr/bin/time -f '%e %M' -o "$dir.time" "$FROTH" run --resume "$dir" --threads "${THREADS:-0}" || rc=$?
     else
       rm -rf "$dir"
-      /usr/bin/time -f '%e %M' -o "$dir.time" "$FROTH" run "$scene" --threads "${THREADS:-0}" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir"
+      /usr/bin/time -f '%e %M' -o "$dir.time" "$FROTH" run "$scene" --threads "${THREADS:-0}" "${PREVIEW_ARGS[@]}" "${sets[@]}" --out "$dir" || rc=$?
     fi
-    read -r wall kb < "$dir.time"
+    # GNU time's last line is the format's; before it, on a failure, "Command exited with ...".
+    read -r wall kb < <(tail -n 1 "$dir.time")
     rm -f "$dir.time"
+    if [ "$rc" -ne 0 ]; then
+      # An interrupted part keeps its row: a resumed run's rows add up to the whole.
+      printf '%s\t%s\t%s\n' "$dir (stopped, exit $rc)" "$wall" "$((kb / 1024))" >> "$USAGE"
+      exit "$rc"
+    fi
     printf '%s\t%s\t%s\n' "$dir" "$wall" "$((kb / 1024))" >> "$USAGE"
     touch "$dir/.done"
   done
