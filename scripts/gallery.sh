@@ -7,8 +7,7 @@
 # it the four simulations (docs/gallery/README.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# SETUP=0: without scripts/setup.sh first, beside a running simulation whose engine library a
-# rebuild would replace under it.
+# SETUP=0: without scripts/setup.sh first (its checks take a minute).
 [ "${SETUP:-1}" = 0 ] || bash scripts/setup.sh
 F=.venv/bin/froth
 G=docs/gallery

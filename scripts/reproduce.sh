@@ -8,8 +8,8 @@
 #   bash scripts/reproduce.sh ale tank        # only these scenes
 #   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution (and preview renders), into out/reproduce-preview
 #   THREADS=1 bash scripts/reproduce.sh stout # each run on one core (default 0: all), e.g. two scenes at once
-#   SETUP=0 bash scripts/reproduce.sh ale     # without scripts/setup.sh first: beside a running reproduce.sh,
-#                                             # whose engine library a rebuild would replace under it
+#   SETUP=0 bash scripts/reproduce.sh ale     # without scripts/setup.sh first (its checks take a minute),
+#                                             # e.g. beside a running reproduce.sh
 #
 # Each run's wall time and peak memory (GNU time) go into OUT/usage.tsv. A run that finished
 # before is kept (delete its directory to run it again); one that was interrupted resumes from
