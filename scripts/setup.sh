@@ -31,11 +31,4 @@ if .venv/bin/python -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; 
 else
   echo "setup: $(.venv/bin/python -V) is not Python 3.11, so Blender's bpy (the Cycles renderer) is not installed: render with froth render --renderer mitsuba" >&2
 fi
-# The engine library goes in as a new file: maturin writes over the old one in place (the same
-# inode), under any froth still running from this checkout, which has it mapped and would crash
-# when its pages change. Moved aside first, the old file lives on for those processes; it is
-# put back if the build fails.
-SO=python/froth/_froth.abi3.so
-[ ! -f "$SO" ] || mv -f "$SO" "$SO.in-use"
-trap 'if [ -f "$SO" ]; then rm -f "$SO.in-use"; elif [ -f "$SO.in-use" ]; then mv -f "$SO.in-use" "$SO"; fi' EXIT
-VIRTUAL_ENV="$PWD/.venv" PATH="$PWD/.venv/bin:$PATH" maturin develop --release --quiet 2>&1 | grep -v '^$' | tail -n 3
+bash scripts/install-engine.sh
