@@ -43,8 +43,9 @@ def _pour_at(no_slip: bool | None, t: float = 0.3):
     world = froth.World(froth.load_scene(str(froth.scene_path("ale")), sets, False), 0)
     run_to(world, t)
     x, v = world.positions(), world.velocities()
-    out_of_stream = np.hypot(x[:, 0] + 0.03, x[:, 1]) > 0.012  # the stream falls at x = -3 cm
-    far = out_of_stream & (x[:, 0] > 0.0)
+    stream = np.asarray(froth.Scene("ale").get("emitter[0].position")[:2], float)  # the pour, off the axis
+    out_of_stream = np.hypot(x[:, 0] - stream[0], x[:, 1] - stream[1]) > 0.012
+    far = out_of_stream & (x[:, 0] * stream[0] < 0.0)
     return float(np.percentile(x[far, 2], 95)), float(np.median(np.linalg.norm(v[out_of_stream], axis=1)))
 
 
@@ -54,9 +55,9 @@ def test_the_pours_glass_holds_the_beer_it_wets():
     # wall as a sheet that nothing slowed: over the rim within 0.7 s, 1 % of the beer and 1,963
     # foam bubbles over it (docs/reproduction.md, "At the paper's scale: the ale, and the
     # glass's walls"). Beer wets glass and does not slip on it: the scenes' glass is no-slip,
-    # with the beer's own viscosity. Measured here at 0.3 s: free slip 82 mm far-side height
-    # and 0.93 m/s, the scene's glass 41 mm and 0.39 m/s (the full-resolution runs at 0.7 s:
-    # 143 against 66 mm, 0.64 against 0.22 m/s).
+    # with the beer's own viscosity. Measured by `_pour_at` at 0.3 s: free slip 83 mm far-side
+    # height and 1.00 m/s, the scene's glass 42 mm and 0.38 m/s (the full-resolution runs at
+    # 0.7 s: 143 against 66 mm, 0.64 against 0.22 m/s).
     free_height, free_speed = _pour_at(False)
     height, speed = _pour_at(None)
     assert height < 0.7 * free_height, (height, free_height)

@@ -462,3 +462,11 @@ def test_one_process_may_run_into_the_same_directory_again(tmp_path):
         sim.run(out=d, progress=False)
         assert d.resolve() not in _HELD
     assert (d / "liquid_00001.ply").is_file()
+    # The world cannot be made (a seed out of range) after the directory was taken: it is free.
+    from froth.run import run
+
+    with pytest.raises(OverflowError):
+        run(str(scene), out=d, seed=-1, progress=False)
+    assert d.resolve() not in _HELD
+    rc, _, err = froth_main("run", scene, "--out", d, "--until", "0.05", "--quiet")
+    assert rc == 0, err
