@@ -85,9 +85,10 @@ for scene in "${SCENES[@]}"; do
   done
   .venv/bin/python -m froth.sheet "$OUT/$scene-sheet.png" "${items[@]}" --columns 4 --width 320 > /dev/null
 done
-# Head height and generation rate over time, ale against stout, for each preset.
+# Head height and generation rate over time, ale against stout, for each preset: only when
+# both runs have finished (a run still going, or stopped, in another reproduce.sh is no figure).
 for preset in physical paper; do
-  if [ -d "$OUT/ale-$preset" ] && [ -d "$OUT/stout-$preset" ]; then
+  if [ -f "$OUT/ale-$preset/.done" ] && [ -f "$OUT/stout-$preset/.done" ]; then
     "$FROTH" plot "$OUT/ale-$preset" "$OUT/stout-$preset" --compare "$OUT/ale-stout-$preset.png" > /dev/null
   fi
 done

@@ -1,6 +1,7 @@
 //! Solid walls and bodies, represented by signed distance fields and boundary volume integrals
-//! (Koschier & Bender 2017; Bender, Kugelstadt, Weiler & Koschier 2019), in the half-space form
-//! of `volume`.
+//! (Koschier & Bender 2017; Bender, Kugelstadt, Weiler & Koschier 2019): exact for boxes and
+//! tanks (`box_volume`) and glasses (`section_volume`), the half-space form of `volume` for
+//! meshes.
 //!
 //! Why not boundary particles (Akinci et al. 2012): a single Akinci layer adds about 0.7 rest
 //! densities to a liquid particle one radius from the wall, so liquid rests some 2.2 radii off
@@ -15,12 +16,14 @@
 pub mod box_volume;
 pub mod motion;
 pub mod sdf;
+pub mod section_volume;
 pub mod surface_mesh;
 pub mod volume;
 
 use crate::error::FrothError;
 use crate::resolution::Resolution;
 use box_volume::OctantTable;
+use section_volume::SectionTable;
 
 use glam::{DQuat, DVec3};
 use motion::Motion;
@@ -227,12 +230,14 @@ impl Primitive {
     }
 
     /// Uncalibrated boundary volume and its gradient (body frame): exact for boxes and tanks,
-    /// the half-space form of the signed distance for the other shapes.
+    /// from the meridian section for glasses (exact at their corners, `section_volume`), the
+    /// half-space form of the signed distance for meshes.
     fn volume(
         &self,
         p: DVec3,
         tables: &VolumeTables,
         octant: &OctantTable,
+        section: &SectionTable,
     ) -> Option<(f64, DVec3, Distance)> {
         let d = self.distance(p);
         if d.phi >= tables.support() {
@@ -251,6 +256,7 @@ impl Primitive {
                 let (vi, gi) = scaled(inner.0, inner.1);
                 (vo - vi, go - gi)
             }
+            Primitive::Revolved { profile } => section.revolved(p, profile, k),
             _ => (
                 tables.psi(d.phi) / tables.scale,
                 -tables.slope(d.phi) / tables.scale * d.normal,
@@ -308,6 +314,7 @@ pub struct Solids {
     pub bodies: Vec<Body>,
     pub tables: VolumeTables,
     octant: OctantTable,
+    section: SectionTable,
     pub any_moving: bool,
 }
 
@@ -316,6 +323,7 @@ impl Solids {
     pub fn new(params: &[SolidParams], res: &Resolution, t0: f64) -> Result<Self, FrothError> {
         let tables = VolumeTables::new(&res.kernel, res.spacing, res.volume);
         let octant = OctantTable::new(&res.kernel);
+        let section = SectionTable::new(&res.kernel);
         let spacing = res.spacing;
         let h = tables.support();
         let mut bodies = Vec::new();
@@ -402,6 +410,7 @@ impl Solids {
             bodies,
             tables,
             octant,
+            section,
             any_moving,
         })
     }
@@ -441,7 +450,7 @@ impl Solids {
                 continue;
             }
             for p in &b.primitives {
-                if let Some((psi, grad, _)) = p.volume(xl, t, &self.octant) {
+                if let Some((psi, grad, _)) = p.volume(xl, t, &self.octant, &self.section) {
                     let g = b.pose.1 * grad * t.scale;
                     c.psi += psi * t.scale;
                     c.grad += g;
