@@ -46,7 +46,7 @@ def test_the_ale_nucleates_on_the_glass(previews):
 def test_the_ale_makes_bubbles_slower_after_the_pour(previews):
     # Section 3.2: "as the dissolved gas is used, the bubble generation rate slows". While the
     # pour runs, fresh beer keeps the wall layer supersaturated; after it the rate falls and
-    # goes on falling. Measured at preview: 1,319 1/s during, 584 after (680, then 488).
+    # goes on falling. Measured at preview: 1,373 1/s during, 582 after (670, then 494).
     g = R.generation(previews("ale"))
     assert g["rate_during"] > 0
     assert g["rate_after"] < 0.6 * g["rate_during"], g
@@ -78,7 +78,7 @@ def test_a_head_forms_and_the_stouts_reaches_the_lip(previews):
     assert ale["top"][-1] < rim_ale - 0.005, ale["top"][-1]
     assert stout["top"][-1] > rim_stout - 0.003, stout["top"][-1]
     # And more slowly (the paper: "a slower growth of the head"): its foam at 2 s, while
-    # both still pour, is less. Measured at preview: 59.6 mL against the ale's 70.6.
+    # both still pour, is less. Measured at preview: 59.7 mL against the ale's 70.6.
     at2 = {n: h["volume"][int(np.argmin(np.abs(h["time"] - 2.0)))] for n, h in (("ale", ale), ("stout", stout))}
     assert at2["stout"] < 0.95 * at2["ale"], at2
 
@@ -87,7 +87,7 @@ def test_with_the_papers_laws_the_stouts_head_is_the_thicker(previews):
     # Section 4: the stout's longer pour forms "a thicker head". With Table 1's laws
     # (`preset=paper`), whose head is nucleated gas alone, the longer pour brings more beer and
     # so more gas to the glass, and the stout's head ends thicker than the ale's, in height and
-    # in foam. Measured at preview: 33.2 mm and 84 mL against the ale's 29.3 mm and 68 mL.
+    # in foam. Measured at preview: 33.1 mm and 84 mL against the ale's 29.5 mm and 68 mL.
     ale, stout = R.head(previews("ale", "paper")), R.head(previews("stout", "paper"))
     assert ale["height"][-1] > 0.02, ale["height"][-1]
     assert stout["height"][-1] > 1.07 * ale["height"][-1], (stout["height"][-1], ale["height"][-1])
@@ -103,7 +103,7 @@ def test_the_overpour_runs_over_the_rim(previews):
     assert r["first_over"] < 3.0, r["first_over"]
     assert np.nanmax(r["top"]) > r["rim"] + 0.01  # the highest dry bubble
     # Part of it stays on the glass's outside to the end, clinging to it (within 3 mm).
-    # Measured at preview: 2,581 dry bubbles outside at most; at 4 s, 97 of 931 cling.
+    # Measured at preview: 2,692 dry bubbles outside at most; at 4 s, 138 of 931 cling.
     assert r["clinging"][-1] > 0.04 * r["dry"][-1], (r["clinging"][-1], r["dry"][-1])
 
 
