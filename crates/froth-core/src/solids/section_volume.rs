@@ -140,16 +140,7 @@ impl SectionTable {
 
     #[inline]
     fn lookup(&self, table: &[f64], s: f64) -> f64 {
-        let x = s / self.step;
-        if x <= 0.0 {
-            return table[0];
-        }
-        let k = x as usize;
-        if k >= SAMPLES - 1 {
-            return table[SAMPLES - 1];
-        }
-        let f = x - k as f64;
-        table[k] * (1.0 - f) + table[k + 1] * f
+        super::volume::lerp(table, s / self.step)
     }
 
     /// The kernel's integral over the polygon `poly` (closed, either orientation) at `q`, and
@@ -255,6 +246,15 @@ mod tests {
     use crate::solids::volume::VolumeTables;
 
     const R: f64 = 0.001;
+    /// The shipped mug's profile (froth-scene's `profiles::named("mug")`).
+    const MUG: [[f64; 2]; 6] = [
+        [0.0, 0.0],
+        [0.045, 0.0],
+        [0.045, 0.165],
+        [0.040, 0.165],
+        [0.040, 0.015],
+        [0.0, 0.015],
+    ];
 
     fn tables() -> (Kernel, SectionTable) {
         let kernel = Kernel::new(KernelKind::CubicSpline, 4.0 * R);
@@ -344,14 +344,7 @@ mod tests {
     #[test]
     fn the_gradient_is_the_volumes_derivative() {
         let (_, t) = tables();
-        let profile = [
-            [0.0, 0.0],
-            [0.045, 0.0],
-            [0.045, 0.165],
-            [0.040, 0.165],
-            [0.040, 0.015],
-            [0.0, 0.015],
-        ];
+        let profile = MUG;
         let e = 1e-7;
         for &(r, z) in &[
             (0.0392, 0.0157),
@@ -380,14 +373,7 @@ mod tests {
         // A particle over the middle of the floor sees a flat floor, not the profile's edge
         // along the axis.
         let (_, t) = tables();
-        let profile = [
-            [0.0, 0.0],
-            [0.045, 0.0],
-            [0.045, 0.165],
-            [0.040, 0.165],
-            [0.040, 0.015],
-            [0.0, 0.015],
-        ];
+        let profile = MUG;
         let sq = [[-1.0, -1.0], [1.0, -1.0], [1.0, 0.015], [-1.0, 0.015]];
         for &r in &[0.0, 0.0005, 0.002, 0.01] {
             let (psi, g) = t.revolved(DVec3::new(r, 0.0, 0.0158), &profile, 1.0);

@@ -27,6 +27,20 @@ use std::f64::consts::PI;
 
 const SAMPLES: usize = 1024;
 
+/// `table` at the fractional index `x`, linearly interpolated, held at its ends.
+#[inline]
+pub(crate) fn lerp(table: &[f64], x: f64) -> f64 {
+    if x <= 0.0 {
+        return table[0];
+    }
+    let k = x as usize;
+    if k >= table.len() - 1 {
+        return table[table.len() - 1];
+    }
+    let f = x - k as f64;
+    table[k] * (1.0 - f) + table[k + 1] * f
+}
+
 #[derive(Clone, Debug)]
 pub struct VolumeTables {
     h: f64,
@@ -139,16 +153,7 @@ impl VolumeTables {
 
     #[inline]
     fn lookup(&self, table: &[f64], phi: f64) -> f64 {
-        let x = (phi + self.h) / self.step;
-        if x <= 0.0 {
-            return table[0];
-        }
-        let k = x as usize;
-        if k >= SAMPLES - 1 {
-            return table[SAMPLES - 1];
-        }
-        let f = x - k as f64;
-        table[k] * (1.0 - f) + table[k + 1] * f
+        lerp(table, (phi + self.h) / self.step)
     }
 
     fn psi_raw(&self, phi: f64) -> f64 {
