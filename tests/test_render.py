@@ -3,6 +3,7 @@ samples: each layer shows what it must and nothing where it must not, and the vi
 frame per rendered frame."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -413,3 +414,24 @@ def test_without_blender_cycles_says_what_to_do(rendered):
     assert "Traceback" not in p.stderr
     p = subprocess.run(base + ["--renderer", "mitsuba"], capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
+
+
+def test_a_frame_simulated_again_is_rendered_again(rendered, tmp_path):
+    # Regression: images were kept whenever they existed. scripts/gallery.sh simulated the
+    # previews again (into out/ale-preview) and rendered into out/gallery/ale, and `froth
+    # render` wrote "0 images written", keeping the pictures of the run before.
+    out, _ = rendered
+    args = ("render", out, "--preview", "--size", "64x64", "--spp", "4", "--quiet", "--frames", "1",
+            "--layers", "liquid", "--out", tmp_path / "r")
+    rc, stdout, err = froth_cmd(*args)
+    assert rc == 0 and "1 images written" in stdout, (stdout, err)
+    rc, stdout, err = froth_cmd(*args)
+    assert rc == 0 and "0 images written" in stdout, (stdout, err)
+    frame = out / "liquid_00001.ply"
+    st = frame.stat()
+    try:
+        os.utime(frame, (st.st_atime, st.st_mtime + 100))  # the frame written again, after its image
+        rc, stdout, err = froth_cmd(*args)
+        assert rc == 0 and "1 images written" in stdout, (stdout, err)
+    finally:
+        os.utime(frame, (st.st_atime, st.st_mtime))

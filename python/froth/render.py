@@ -29,7 +29,8 @@ The light is an environment map (a studio: a soft box above, two strip lights be
 either side, a dim floor-coloured lower half) plus the floor in the composite. Layers are
 rendered over a transparent background: the environment lights them but is not seen directly.
 
-Frames whose requested layers exist are skipped unless ``force``; settings that differ from
+Frames whose requested layers exist, newer than the frame's files, are skipped unless
+``force``; settings that differ from
 those the frames were made with (look, camera, size, samples) re-render them. Each PNG is
 written to a temporary name and renamed.
 """
@@ -377,6 +378,18 @@ def _write_temporary(path: Path, data: bytes) -> None:
         raise OSError(e.errno, f"cannot write {path} (a temporary file of the render): {e.strerror or e}") from None
 
 
+def newest_input(run_dir: Path, k: int) -> float:
+    """The modification time of frame `k`'s newest file (liquid, bubbles, surface) [s since
+    the epoch]; 0 when it has none."""
+    newest = 0.0
+    for name in (f"liquid_{k:05d}.ply", f"bubbles_{k:05d}.ply", f"surface_{k:05d}.ply"):
+        try:
+            newest = max(newest, (run_dir / name).stat().st_mtime)
+        except OSError:
+            pass
+    return newest
+
+
 def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_set=None, segments: int = 160) -> FrameData:
     """Frame `k` at `time` ready to render: its surface (pulled out of the solids), bubbles
     (classified against that surface) and solid meshes, written under `tmp`. `solid_set`:
@@ -552,7 +565,16 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
         def paths_of(k):
             return {l: out_dir / l / f"{k:05d}.png" for l in want_layers}
 
-        left = [k for k in todo if force or not all(p.exists() for p in paths_of(k).values())]
+        def done(k):
+            # Its images exist and are newer than the frame they show: a run simulated again
+            # into the same directory (or a render into another, `out`) renders again.
+            made = newest_input(run_dir, k)
+            try:
+                return all(p.stat().st_mtime >= made for p in paths_of(k).values())
+            except OSError:
+                return False
+
+        left = [k for k in todo if force or not done(k)]
         if bar is not None:
             bar.update(len(todo) - len(left))
         # With Cycles, the next frame is read while this one renders: Blender lets go of
