@@ -1,6 +1,7 @@
 """Liquid surfaces by splashsurf (`froth surface`): the mesh of a block of particles is a
-closed box of the block's volume; a run gets one mesh per frame, skipped when it exists."""
+closed box of the block's volume; a run gets one mesh per frame, skipped when it is newer than its frame."""
 
+import os
 from pathlib import Path
 import numpy as np
 
@@ -62,6 +63,13 @@ max = [0.1, 0.1, 0.1]
     assert rc == 0 and "0 surface meshes" in stdout
     rc, stdout, _ = froth_cmd("surface", out, "--quiet", "--force", "--frames", "1:2")
     assert rc == 0 and "2 surface meshes" in stdout
+    # A frame written again after its mesh (here its time pushed on) makes that mesh stale:
+    # it is made again, and only it. Regression: any existing mesh was kept.
+    frame = out / "liquid_00001.ply"
+    st = frame.stat()
+    os.utime(frame, (st.st_atime, st.st_mtime + 100))
+    rc, stdout, _ = froth_cmd("surface", out, "--quiet")
+    assert rc == 0 and "1 surface meshes" in stdout, stdout
     rc, _, err = froth_cmd("surface", tmp_path / "nope", "--quiet")
     assert rc == 2 and "no such run directory" in err and "Traceback" not in err
     rc, _, err = froth_cmd("surface", out, "--frames", "x:y")

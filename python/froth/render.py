@@ -395,8 +395,7 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
     (classified against that surface) and solid meshes, written under `tmp`. `solid_set`:
     `scene.solids()`, built once per run of frames (made here if not given)."""
     surface = run_dir / f"surface_{k:05d}.ply"
-    if not surface.exists():
-        surfaces(run_dir, str(k), progress=False)
+    surfaces(run_dir, str(k), progress=False)  # made when missing or older than the frame
     # Read (and so checked) before Mitsuba sees it: Mitsuba takes any PLY.
     v, t, n = read_mesh_ply(surface, normals=True) if surface.exists() else (None, np.zeros((0, 3)), None)
     has_liquid = len(t) > 0

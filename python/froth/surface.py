@@ -7,7 +7,8 @@ then weighted Laplacian smoothing of the mesh and of its normals (splashsurf's n
 written). Resolution follows the
 particles: the kernel's smoothing length is 2 particle radii and the marching-cubes cell half
 a radius (pysplashsurf takes both as multiples of the particle radius), the iso-value 0.6.
-Frames already reconstructed are skipped unless ``force``; each file is written to a temporary
+Frames already reconstructed, since their liquid frame was written, are skipped unless
+``force``; each file is written to a temporary
 name and renamed, so an interrupted run leaves no half mesh.
 """
 
@@ -271,6 +272,15 @@ def parse_frames(spec: str | None, available: list[int]) -> list[int]:
     return [k for k in available if lo <= k <= hi and (k - lo) % step == 0]
 
 
+def _newer(made: Path, source: Path) -> bool:
+    """Whether `made` exists and was written since `source` (a frame written again after its
+    mesh, by a run simulated again or copied in, makes the mesh stale)."""
+    try:
+        return made.stat().st_mtime >= source.stat().st_mtime
+    except OSError:
+        return False
+
+
 def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool = False, progress: bool = True) -> list[Path]:
     """Reconstructs the surface of every liquid frame of a run (or `frames`, "A:B");
     returns the files written (skipped frames are not listed)."""
@@ -290,8 +300,8 @@ def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool 
         bar = tqdm(total=len(todo), unit="frame", file=sys.stderr, desc="surfaces")
     for k in todo:
         out = run_dir / f"surface_{k:05d}.ply"
-        if force or not out.exists():
-            src = run_dir / f"liquid_{k:05d}.ply"
+        src = run_dir / f"liquid_{k:05d}.ply"
+        if force or not _newer(out, src):
             x = positions(read_ply(src))
             try:
                 v, t, n = reconstruct(x, r)
