@@ -303,6 +303,22 @@ def read_stats(run_dir: Path) -> dict:
     return out
 
 
+def up_to_date(made, sources) -> bool:
+    """Whether every file of `made` exists and was written since the newest of `sources` that
+    exist: a frame written again (a run simulated again, frames copied in) makes what was made
+    from it, a surface mesh or a render, stale."""
+    newest = 0.0
+    for p in sources:
+        try:
+            newest = max(newest, os.stat(p).st_mtime)
+        except OSError:
+            pass
+    try:
+        return all(os.stat(p).st_mtime >= newest for p in made)
+    except OSError:
+        return False
+
+
 def write_atomic(path: Path, data: bytes) -> None:
     """Writes `data` to `path` through `.NAME.partial` in the same folder, synced and renamed
     into place, so `path` is either the old file or the whole new one. On failure the temporary

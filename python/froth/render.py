@@ -30,9 +30,8 @@ either side, a dim floor-coloured lower half) plus the floor in the composite. L
 rendered over a transparent background: the environment lights them but is not seen directly.
 
 Frames whose requested layers exist, newer than the frame's files, are skipped unless
-``force``; settings that differ from
-those the frames were made with (look, camera, size, samples) re-render them. Each PNG is
-written to a temporary name and renamed.
+``force``; settings that differ from those the frames were made with (look, camera, size,
+samples) re-render them. Each PNG is written to a temporary name and renamed.
 """
 
 from __future__ import annotations
@@ -49,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from froth import contact
-from froth.frames import RunDirError, dir_name, frame_numbers, positions, read_ply, run_scene, write_atomic
+from froth.frames import RunDirError, dir_name, frame_numbers, positions, read_ply, run_scene, up_to_date, write_atomic
 from froth.surface import mesh_ply_bytes, parse_frames, read_mesh_ply, surfaces
 
 LAYERS = ("liquid", "bubbles", "foam", "glass", "composite")
@@ -378,16 +377,9 @@ def _write_temporary(path: Path, data: bytes) -> None:
         raise OSError(e.errno, f"cannot write {path} (a temporary file of the render): {e.strerror or e}") from None
 
 
-def newest_input(run_dir: Path, k: int) -> float:
-    """The modification time of frame `k`'s newest file (liquid, bubbles, surface) [s since
-    the epoch]; 0 when it has none."""
-    newest = 0.0
-    for name in (f"liquid_{k:05d}.ply", f"bubbles_{k:05d}.ply", f"surface_{k:05d}.ply"):
-        try:
-            newest = max(newest, (run_dir / name).stat().st_mtime)
-        except OSError:
-            pass
-    return newest
+def frame_files(run_dir: Path, k: int) -> list[Path]:
+    """What a render of frame `k` is made from: its liquid, bubbles and surface."""
+    return [run_dir / f"{kind}_{k:05d}.ply" for kind in ("liquid", "bubbles", "surface")]
 
 
 def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_set=None, segments: int = 160) -> FrameData:
@@ -395,7 +387,8 @@ def load_frame(mi, run_dir: Path, k: int, scene, time: float, tmp: Path, solid_s
     (classified against that surface) and solid meshes, written under `tmp`. `solid_set`:
     `scene.solids()`, built once per run of frames (made here if not given)."""
     surface = run_dir / f"surface_{k:05d}.ply"
-    surfaces(run_dir, str(k), progress=False)  # made when missing or older than the frame
+    if not up_to_date([surface], [run_dir / f"liquid_{k:05d}.ply"]):
+        surfaces(run_dir, str(k), progress=False)
     # Read (and so checked) before Mitsuba sees it: Mitsuba takes any PLY.
     v, t, n = read_mesh_ply(surface, normals=True) if surface.exists() else (None, np.zeros((0, 3)), None)
     has_liquid = len(t) > 0
@@ -564,16 +557,9 @@ def render(run_dir, look: str | None = None, layers: str | None = None, preview:
         def paths_of(k):
             return {l: out_dir / l / f"{k:05d}.png" for l in want_layers}
 
-        def done(k):
-            # Its images exist and are newer than the frame they show: a run simulated again
-            # into the same directory (or a render into another, `out`) renders again.
-            made = newest_input(run_dir, k)
-            try:
-                return all(p.stat().st_mtime >= made for p in paths_of(k).values())
-            except OSError:
-                return False
-
-        left = [k for k in todo if force or not done(k)]
+        # Done: its images exist and are newer than the frame they show (a run simulated again
+        # into the same directory, or a render into another, `out`, renders again).
+        left = [k for k in todo if force or not up_to_date(paths_of(k).values(), frame_files(run_dir, k))]
         if bar is not None:
             bar.update(len(todo) - len(left))
         # With Cycles, the next frame is read while this one renders: Blender lets go of

@@ -8,8 +8,8 @@ written). Resolution follows the
 particles: the kernel's smoothing length is 2 particle radii and the marching-cubes cell half
 a radius (pysplashsurf takes both as multiples of the particle radius), the iso-value 0.6.
 Frames already reconstructed, since their liquid frame was written, are skipped unless
-``force``; each file is written to a temporary
-name and renamed, so an interrupted run leaves no half mesh.
+``force``; each file is written to a temporary name and renamed, so an interrupted run leaves
+no half mesh.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from froth.frames import RunDirError, _read_bytes, frame_numbers, particle_radius, positions, read_ply, write_atomic
+from froth.frames import RunDirError, _read_bytes, frame_numbers, particle_radius, positions, read_ply, up_to_date, write_atomic
 
 SMOOTHING_LENGTH = 2.0  # particle radii
 CUBE_SIZE = 0.5  # particle radii
@@ -272,15 +272,6 @@ def parse_frames(spec: str | None, available: list[int]) -> list[int]:
     return [k for k in available if lo <= k <= hi and (k - lo) % step == 0]
 
 
-def _newer(made: Path, source: Path) -> bool:
-    """Whether `made` exists and was written since `source` (a frame written again after its
-    mesh, by a run simulated again or copied in, makes the mesh stale)."""
-    try:
-        return made.stat().st_mtime >= source.stat().st_mtime
-    except OSError:
-        return False
-
-
 def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool = False, progress: bool = True) -> list[Path]:
     """Reconstructs the surface of every liquid frame of a run (or `frames`, "A:B");
     returns the files written (skipped frames are not listed)."""
@@ -301,7 +292,7 @@ def surfaces(run_dir: str | os.PathLike, frames: str | None = None, force: bool 
     for k in todo:
         out = run_dir / f"surface_{k:05d}.ply"
         src = run_dir / f"liquid_{k:05d}.ply"
-        if force or not _newer(out, src):
+        if force or not up_to_date([out], [src]):
             x = positions(read_ply(src))
             try:
                 v, t, n = reconstruct(x, r)

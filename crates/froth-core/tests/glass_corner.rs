@@ -1,7 +1,7 @@
 //! Liquid in a glass's inside bottom corner, where the wall meets the floor at a right angle:
 //! a lattice filled to both walls starts at rest density and stays there. The half-space
 //! boundary volume sees only the nearest of the two faces; there the corner's particles lacked
-//! a sixth of their density, the pressure solve pulled them into the corner, and the paper-scale
+//! 13 % of their density, the pressure solve pulled them into the corner, and the paper-scale
 //! ale diverged in it (docs/reproduction.md, "At the paper's scale: the ale").
 
 mod common;

@@ -17,10 +17,11 @@
 //!   Psi(q) = sum over edges of sign(e) integral G(d_e / cos phi) dphi,
 //! G(R) = integral_0^R K2(s) s ds (G_inf beyond the support), d_e the distance of q from the
 //! edge's line, phi the angle from its foot (an edge beyond the support adds G_inf times its
-//! angle; these sum to the winding number for the far part). The gradient is the boundary integral -sum over edges of n_e integral
-//! K2(|y - q|) dl. Both are exact for a flat face (they give the half-space table back) and at
-//! corners of any angle; the section is the profile with its mirror image across the axis, so
-//! the floor is whole under a particle near the axis.
+//! angle; these sum to the winding number for the far part). The gradient is the boundary
+//! integral -sum over edges of n_e integral K2(|y - q|) dl. Both are exact for a flat face
+//! (they give the half-space table back) and at corners of any angle; the section is the
+//! profile with its mirror image across the axis, so the floor is whole under a particle near
+//! the axis.
 
 use crate::kernel::Kernel;
 use glam::DVec3;
