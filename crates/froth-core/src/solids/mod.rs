@@ -30,6 +30,18 @@ use motion::Motion;
 use sdf::{Distance, MeshSdf};
 use volume::VolumeTables;
 
+/// The shipped mug's profile (froth-scene's `profiles::named("mug")`), for the solids' tests: a
+/// 45 mm outer radius, 165 mm tall, hollowed to 40 mm above a 15 mm base.
+#[cfg(test)]
+pub(crate) const TEST_MUG: [[f64; 2]; 6] = [
+    [0.0, 0.0],
+    [0.045, 0.0],
+    [0.045, 0.165],
+    [0.040, 0.165],
+    [0.040, 0.015],
+    [0.0, 0.015],
+];
+
 /// The eight corners of the box [lo, hi].
 pub fn box_corners(lo: DVec3, hi: DVec3) -> [DVec3; 8] {
     std::array::from_fn(|c| {

@@ -247,15 +247,7 @@ mod tests {
     use crate::solids::volume::VolumeTables;
 
     const R: f64 = 0.001;
-    /// The shipped mug's profile (froth-scene's `profiles::named("mug")`).
-    const MUG: [[f64; 2]; 6] = [
-        [0.0, 0.0],
-        [0.045, 0.0],
-        [0.045, 0.165],
-        [0.040, 0.165],
-        [0.040, 0.015],
-        [0.0, 0.015],
-    ];
+    use crate::solids::TEST_MUG as MUG;
 
     fn tables() -> (Kernel, SectionTable) {
         let kernel = Kernel::new(KernelKind::CubicSpline, 4.0 * R);

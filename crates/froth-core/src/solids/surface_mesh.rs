@@ -145,15 +145,7 @@ mod tests {
 
     #[test]
     fn a_revolved_mug_encloses_its_pappus_volume() {
-        // The mug profile: a 45 mm outer radius, 165 mm tall, hollowed to 40 mm above a 15 mm base.
-        let profile = vec![
-            [0.0, 0.0],
-            [0.045, 0.0],
-            [0.045, 0.165],
-            [0.040, 0.165],
-            [0.040, 0.015],
-            [0.0, 0.015],
-        ];
+        let profile = crate::solids::TEST_MUG.to_vec();
         let exact = std::f64::consts::PI * (0.045f64.powi(2) * 0.165 - 0.040f64.powi(2) * 0.150);
         let n = 256;
         // A regular n-gon of circumradius r has area n/2 r^2 sin(2 pi / n).
