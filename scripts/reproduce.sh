@@ -8,6 +8,9 @@
 #   bash scripts/reproduce.sh ale tank        # only these scenes
 #   PREVIEW=1 bash scripts/reproduce.sh       # the same at preview resolution (and preview renders), into out/reproduce-preview
 #   THREADS=1 bash scripts/reproduce.sh stout # each run on one core (default 0: all), e.g. two scenes at once
+#   PRESETS=paper bash scripts/reproduce.sh stout
+#                                             # only these presets (default "physical paper"); with
+#                                             # THREADS=1, two scripts run a scene's two presets at once
 #   SETUP=0 bash scripts/reproduce.sh ale     # without scripts/setup.sh first (its checks take a minute),
 #                                             # e.g. beside a running reproduce.sh
 #
@@ -24,6 +27,14 @@ case "${PREVIEW:-0}" in
   1) PREVIEW_ARGS=(--preview); RENDER_ARGS=(--preview); OUT=${OUT:-out/reproduce-preview} ;;
   *) echo "froth: PREVIEW=${PREVIEW}: allowed 0 (full resolution) or 1 (previews)" >&2; exit 2 ;;
 esac
+read -r -a PRESETS <<< "${PRESETS:-physical paper}"
+[ ${#PRESETS[@]} -gt 0 ] || { echo "froth: PRESETS is empty: allowed physical, paper or both" >&2; exit 2; }
+for preset in "${PRESETS[@]}"; do
+  case "$preset" in
+    physical|paper) ;;
+    *) echo "froth: PRESETS=${PRESETS[*]}: '$preset' is not a preset; allowed physical, paper or both" >&2; exit 2 ;;
+  esac
+done
 SCENES=("$@")
 [ ${#SCENES[@]} -gt 0 ] || SCENES=(ale stout overpour tank)
 mkdir -p "$OUT"
@@ -31,7 +42,7 @@ USAGE="$OUT/usage.tsv"
 [ -f "$USAGE" ] || printf 'run\twall_s\tpeak_rss_mb\n' > "$USAGE"
 runs=()
 for scene in "${SCENES[@]}"; do
-  for preset in physical paper; do
+  for preset in "${PRESETS[@]}"; do
     dir="$OUT/$scene-$preset"
     runs+=("$dir")
     if [ -f "$dir/.done" ]; then
@@ -73,17 +84,23 @@ for dir in "${runs[@]}"; do
   "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$f1,$f2,$f3,$f4" --layers composite --quiet
   "$FROTH" render "$dir" "${RENDER_ARGS[@]}" --frames "$f2" --layers liquid,bubbles,foam,glass --quiet
 done
-# One sheet a scene: its four times, the physical preset's row over the paper's.
+# One sheet a scene: its four times, the physical preset's row over the paper's. A preset run
+# by another reproduce.sh (PRESETS) has its row once it has finished and its images are there.
 for scene in "${SCENES[@]}"; do
   items=()
   for preset in physical paper; do
     dir="$OUT/$scene-$preset"
+    [ -f "$dir/.done" ] || continue
+    row=()
     for f in $(four_times "$dir"); do
+      image="$dir/render/composite/$(printf %05d "$f").png"
+      [ -f "$image" ] || continue 2
       t=$(awk -F, -v f="$f" 'NR > 1 && $1 == f { printf "%.2f", $2 }' "$dir/stats.csv")
-      items+=("$dir/render/composite/$(printf %05d "$f").png=$scene, $preset, t = $t s")
+      row+=("$image=$scene, $preset, t = $t s")
     done
+    items+=("${row[@]}")
   done
-  .venv/bin/python -m froth.sheet "$OUT/$scene-sheet.png" "${items[@]}" --columns 4 --width 320 > /dev/null
+  [ ${#items[@]} -eq 0 ] || .venv/bin/python -m froth.sheet "$OUT/$scene-sheet.png" "${items[@]}" --columns 4 --width 320 > /dev/null
 done
 # Head height and generation rate over time, ale against stout, for each preset: only when
 # both runs have finished (a run still going, or stopped, in another reproduce.sh is no figure).

@@ -12,15 +12,24 @@ from conftest import ROOT
 
 pytestmark = pytest.mark.skipif(not Path("/usr/bin/time").exists(), reason="reproduce.sh times its runs with GNU time")
 
-# A stand-in froth: logs its arguments; `run` writes five frames and their stats.
+# A stand-in froth: logs its arguments; `run` writes five frames and their stats, `render` an
+# empty image for each frame and layer asked for.
 FAKE_FROTH = r"""#!/usr/bin/env bash
 echo "froth $*" >> "$LOG"
+out=""; frames=""; layers=""; prev=""
+for a in "$@"; do
+  case "$prev" in --out) out="$a" ;; --frames) frames="$a" ;; --layers) layers="$a" ;; esac
+  prev="$a"
+done
 if [ "$1" = run ]; then
-  out=""; prev=""
-  for a in "$@"; do [ "$prev" = --out ] && out="$a"; prev="$a"; done
   mkdir -p "$out"
   printf 'frame,time\n' > "$out/stats.csv"
   for f in 0 1 2 3 4; do touch "$out/bubbles_0000$f.ply"; echo "$f,0.$f" >> "$out/stats.csv"; done
+elif [ "$1" = render ]; then
+  for layer in ${layers//,/ }; do
+    mkdir -p "$2/render/$layer"
+    for f in ${frames//,/ }; do touch "$2/render/$layer/$(printf %05d "$f").png"; done
+  done
 fi
 """
 
@@ -67,3 +76,45 @@ def test_ale_against_stout_waits_for_both_runs_to_finish(checkout):
     assert len(compares) == 2, log
     assert any("ale-stout-physical.png" in line for line in compares)
     assert any("ale-stout-paper.png" in line for line in compares)
+
+
+def _reproduce_presets(checkout: Path, presets: str, *scenes: str) -> subprocess.CompletedProcess:
+    log = checkout / "log"
+    log.unlink(missing_ok=True)
+    return subprocess.run(["bash", "scripts/reproduce.sh", *scenes], cwd=checkout, capture_output=True, text=True,
+                          env={**os.environ, "SETUP": "0", "LOG": str(log), "PRESETS": presets})
+
+
+def test_presets_split_a_scene_between_two_scripts(checkout):
+    # PRESETS=paper runs only the paper preset, and its sheet has the paper's row alone; the
+    # physical preset's script, finishing later, lays out both rows.
+    out = checkout / "out" / "reproduce"
+    r = _reproduce_presets(checkout, "paper", "overpour")
+    assert r.returncode == 0, r.stderr
+    log = (checkout / "log").read_text().splitlines()
+    runs = [line for line in log if line.startswith("froth run")]
+    assert runs == ["froth run overpour --threads 0 --set preset=paper --out out/reproduce/overpour-paper"], runs
+    sheets = [line for line in log if "froth.sheet" in line]
+    assert len(sheets) == 1 and "physical" not in sheets[0] and sheets[0].count("paper, t =") == 4, sheets
+    r = _reproduce_presets(checkout, "physical", "overpour")
+    assert r.returncode == 0, r.stderr
+    log = (checkout / "log").read_text().splitlines()
+    runs = [line for line in log if line.startswith("froth run")]
+    assert runs == ["froth run overpour --threads 0 --out out/reproduce/overpour-physical"], runs
+    sheets = [line for line in log if "froth.sheet" in line]
+    assert len(sheets) == 1 and sheets[0].count("physical, t =") == 4 and sheets[0].count("paper, t =") == 4, sheets
+    assert sheets[0].index("physical, t =") < sheets[0].index("paper, t =")
+    # A finished run whose images another script has not yet rendered has no row.
+    shutil.rmtree(out / "overpour-physical" / "render")
+    r = _reproduce_presets(checkout, "paper", "overpour")
+    assert r.returncode == 0, r.stderr
+    sheets = [line for line in (checkout / "log").read_text().splitlines() if "froth.sheet" in line]
+    assert len(sheets) == 1 and "physical" not in sheets[0], sheets
+
+
+@pytest.mark.parametrize("presets", [" ", "paper wild", "Physical"])
+def test_presets_outside_the_two_are_refused(checkout, presets):
+    r = _reproduce_presets(checkout, presets, "ale")
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "PRESETS" in r.stderr and "allowed physical, paper or both" in r.stderr, r.stderr
+    assert not (checkout / "out" / "reproduce" / "ale-physical").exists()
