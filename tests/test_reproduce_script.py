@@ -85,31 +85,27 @@ def _reproduce_presets(checkout: Path, presets: str, *scenes: str) -> subprocess
                           env={**os.environ, "SETUP": "0", "LOG": str(log), "PRESETS": presets})
 
 
+def _runs_and_sheets(checkout: Path, presets: str, scene: str) -> tuple[list[str], list[str]]:
+    r = _reproduce_presets(checkout, presets, scene)
+    assert r.returncode == 0, r.stderr
+    log = (checkout / "log").read_text().splitlines()
+    return [line for line in log if line.startswith("froth run")], [line for line in log if "froth.sheet" in line]
+
+
 def test_presets_split_a_scene_between_two_scripts(checkout):
     # PRESETS=paper runs only the paper preset, and its sheet has the paper's row alone; the
     # physical preset's script, finishing later, lays out both rows.
-    out = checkout / "out" / "reproduce"
-    r = _reproduce_presets(checkout, "paper", "overpour")
-    assert r.returncode == 0, r.stderr
-    log = (checkout / "log").read_text().splitlines()
-    runs = [line for line in log if line.startswith("froth run")]
+    runs, sheets = _runs_and_sheets(checkout, "paper", "overpour")
     assert runs == ["froth run overpour --threads 0 --set preset=paper --out out/reproduce/overpour-paper"], runs
-    sheets = [line for line in log if "froth.sheet" in line]
     assert len(sheets) == 1 and "physical" not in sheets[0] and sheets[0].count("paper, t =") == 4, sheets
-    r = _reproduce_presets(checkout, "physical", "overpour")
-    assert r.returncode == 0, r.stderr
-    log = (checkout / "log").read_text().splitlines()
-    runs = [line for line in log if line.startswith("froth run")]
+    runs, sheets = _runs_and_sheets(checkout, "physical", "overpour")
     assert runs == ["froth run overpour --threads 0 --out out/reproduce/overpour-physical"], runs
-    sheets = [line for line in log if "froth.sheet" in line]
     assert len(sheets) == 1 and sheets[0].count("physical, t =") == 4 and sheets[0].count("paper, t =") == 4, sheets
     assert sheets[0].index("physical, t =") < sheets[0].index("paper, t =")
     # A finished run whose images another script has not yet rendered has no row.
-    shutil.rmtree(out / "overpour-physical" / "render")
-    r = _reproduce_presets(checkout, "paper", "overpour")
-    assert r.returncode == 0, r.stderr
-    sheets = [line for line in (checkout / "log").read_text().splitlines() if "froth.sheet" in line]
-    assert len(sheets) == 1 and "physical" not in sheets[0], sheets
+    shutil.rmtree(checkout / "out" / "reproduce" / "overpour-physical" / "render")
+    runs, sheets = _runs_and_sheets(checkout, "paper", "overpour")
+    assert not runs and len(sheets) == 1 and "physical" not in sheets[0], (runs, sheets)
 
 
 @pytest.mark.parametrize("presets", [" ", "paper wild", "Physical"])
