@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +22,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python"))
 
-from froth.frames import read_ply  # noqa: E402
+from froth.frames import RunDirError, read_ply, read_scene_toml  # noqa: E402
 
 
 def corner_densities(run: Path, frame: int, radius: float, floor: float, band: float) -> tuple[float, float, int]:
@@ -51,11 +50,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"corner_density: --frames {a.frames!r}: allowed comma-separated frame numbers", file=sys.stderr)
         return 2
     for run in a.runs:
-        scene = run / "scene.toml"
-        if not scene.is_file():
-            print(f"corner_density: {run}: no scene.toml; allowed a run directory written by `froth run`", file=sys.stderr)
+        try:
+            rest = float(read_scene_toml(run)["liquid"]["rest_density"])
+        except RunDirError as e:
+            print(f"corner_density: {e}", file=sys.stderr)
             return 2
-        rest = float(tomllib.loads(scene.read_text())["liquid"]["rest_density"])
+        except KeyError:
+            print(f"corner_density: {run}/scene.toml: no liquid.rest_density; allowed a scene written by `froth run`", file=sys.stderr)
+            return 2
         print(f"{run} (rest density {rest:g} kg/m^3)")
         for f in frames:
             if not (run / f"liquid_{f:05d}.ply").is_file():
