@@ -78,6 +78,29 @@ impl State<'_> {
     }
 }
 
+/// DFSPH's step limit from its pressure: dt <= PRESSURE_COURANT d / sqrt(p^), with p^ = |g| H
+/// the hydrostatic pressure (p^ = p / rho [m^2/s^2]) at the foot of the liquid's height H along
+/// gravity, from its lowest particle to its highest (sqrt(p / rho) is the speed that pressure
+/// can give the liquid).
+///
+/// The constant-density solve is linear in the velocities, and the walls' share of the density
+/// bends sharply within a particle radius of a wall (`liquid::pressure`, `solids::volume`). In a
+/// deep, disordered liquid the pressure's impulses over a step, proportional to dt p^, do not
+/// cancel exactly at the wall layer, and the displacements they leave grow as dt^2 p^. Past a
+/// threshold the squeeze they cause at a floor or a corner feeds on itself: the physical stout
+/// (r = 0.8 mm, 0.126 m of beer, p^ = 1.24 m^2/s^2 at the floor) was stable with steps of
+/// 0.7 ms and jittered with 1 ms, its corner's particles squeezed to +58 %. The threshold
+/// goes as dt sqrt(p^): from the same settled state, half gravity was stable at 1 ms and double
+/// gravity unstable at 0.7 ms (docs/reproduction.md, "Long steps squeezed the floor and the
+/// corner"). Measured stable up to dt sqrt(p^) = 0.49 d and unstable from 0.69 d; 0.4 leaves a
+/// margin. Independent of the CFL number: it is a stability limit, not an accuracy one, and
+/// a run at cfl 1 would otherwise step past it. It binds only deep liquid at fine resolution.
+///
+/// The hydrostatic pressure rather than the solve's own: in a column at rest (r = 5 mm, 0.15 m)
+/// the solve's accumulated pressure swung from step to step, its maximum between 0.3 and 8.9
+/// m^2/s^2 over 60 steps against a hydrostatic 1.5, and the step would have jumped with it.
+const PRESSURE_COURANT: f64 = 0.4;
+
 pub struct World {
     params: WorldParams,
     res: Resolution,
@@ -615,8 +638,9 @@ impl World {
     }
 
     /// CFL: dt = cfl * 0.4 * d / v_max (Bender & Koschier's form), v_max including what gravity
-    /// adds over one step and the moving bodies; WCSPH also obeys the sound-speed limit. The
-    /// frame limit is met in equal steps, so the step does not change at a frame.
+    /// adds over one step and the moving bodies; WCSPH also obeys the sound-speed limit, DFSPH
+    /// the pressure limit (PRESSURE_COURANT). The frame limit is met in equal steps, so the
+    /// step does not change at a frame.
     fn time_step(&self, limit: f64) -> f64 {
         let ts = &self.params.time_step;
         let d = self.res.spacing;
@@ -633,8 +657,23 @@ impl World {
         } else {
             ts.max_dt
         };
-        if let PressureSolver::Wcsph { speed_of_sound, .. } = self.params.liquid.pressure {
-            dt = dt.min(ts.cfl * 0.4 * d / (speed_of_sound + vmax));
+        match self.params.liquid.pressure {
+            PressureSolver::Wcsph { speed_of_sound, .. } => {
+                dt = dt.min(ts.cfl * 0.4 * d / (speed_of_sound + vmax));
+            }
+            PressureSolver::Dfsph { .. } => {
+                let g = self.params.gravity.length();
+                let x = &self.liquid().x;
+                if g > 0.0 && !x.is_empty() {
+                    let up = -self.params.gravity / g;
+                    let top = reduce::max(x.len(), f64::MIN, |i| x[i].dot(up));
+                    let bottom = -reduce::max(x.len(), f64::MIN, |i| -x[i].dot(up));
+                    let p_hat = g * (top - bottom);
+                    if p_hat > 0.0 {
+                        dt = dt.min(PRESSURE_COURANT * d / p_hat.sqrt());
+                    }
+                }
+            }
         }
         dt = dt.clamp(ts.min_dt, ts.max_dt);
         if dt >= limit {
