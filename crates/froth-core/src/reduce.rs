@@ -29,6 +29,20 @@ pub fn max(n: usize, init: f64, f: impl Fn(usize) -> f64 + Sync + Send) -> f64 {
     (0..n).into_par_iter().map(f).reduce(|| init, f64::max)
 }
 
+/// (minimum, maximum) of `f(i)` in one pass (exact in any order); (inf, -inf) if `n == 0`.
+pub fn range(n: usize, f: impl Fn(usize) -> f64 + Sync + Send) -> (f64, f64) {
+    (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let y = f(i);
+            (y, y)
+        })
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        )
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -47,5 +61,15 @@ mod tests {
         assert_eq!(s1.to_bits(), s3.to_bits());
         let direct: f64 = (0..100_000).map(f).sum();
         assert!((s1 - direct).abs() < 1e-9 * direct.abs());
+    }
+
+    #[test]
+    fn range_is_the_smallest_and_the_largest() {
+        let f = |i: usize| ((i as f64) * 0.37).sin() * (i as f64);
+        let (lo, hi) = super::range(50_000, f);
+        let direct = (0..50_000).map(f);
+        assert_eq!(lo, direct.clone().fold(f64::INFINITY, f64::min));
+        assert_eq!(hi, direct.fold(f64::NEG_INFINITY, f64::max));
+        assert_eq!(super::range(0, f), (f64::INFINITY, f64::NEG_INFINITY));
     }
 }

@@ -666,8 +666,7 @@ impl World {
                 let x = &self.liquid().x;
                 if g > 0.0 && !x.is_empty() {
                     let up = -self.params.gravity / g;
-                    let top = reduce::max(x.len(), f64::MIN, |i| x[i].dot(up));
-                    let bottom = -reduce::max(x.len(), f64::MIN, |i| -x[i].dot(up));
+                    let (bottom, top) = reduce::range(x.len(), |i| x[i].dot(up));
                     let p_hat = g * (top - bottom);
                     if p_hat > 0.0 {
                         dt = dt.min(PRESSURE_COURANT * d / p_hat.sqrt());

@@ -1,22 +1,25 @@
 //! Steps a checkpoint on with some of its scene's parameters changed, printing where the
 //! liquid is densest and fastest after every step: for finding which setting a divergence or a
-//! squeeze depends on (docs/reproduction.md, "The corner is not yet safe from long steps").
+//! squeeze depends on (docs/reproduction.md, "Long steps squeezed the floor and the corner").
 //!
 //!     cargo run --release -p froth-scene --example step_on -- \
 //!         RUN_DIR/checkpoints/frame_00102.ckpt 3.5 time_step.max=0.0005 [save=OUT.ckpt]
 //!
 //! A checkpoint resumes only with the scene it was written with (`froth run --resume`); this
 //! tool is for experiments: it writes no frames, only, with `save=OUT.ckpt`, the state it
-//! reached (with the changed scene, so this tool can step it on again). Each line: the time, the step, the densest
-//! particle (over the rest density) and the fastest, each with its distance from the z axis
-//! and its height [mm], and how many particles are over 3 %. The last line gives the worst.
+//! reached (with the changed scene, so this tool can step it on again). Each line: the time,
+//! the step, the densest particle (over the rest density) and the fastest, each with its
+//! distance from the z axis and its height [mm], and how many particles are over 3 %. The last
+//! line gives the worst.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 fn run(args: &[String]) -> Result<(), String> {
     let [path, until, sets @ ..] = args else {
-        return Err("usage: step_on CHECKPOINT UNTIL_SECONDS [KEY=VALUE ...]".into());
+        return Err(
+            "usage: step_on CHECKPOINT UNTIL_SECONDS [KEY=VALUE ...] [save=OUT.ckpt]".into(),
+        );
     };
     let path = PathBuf::from(path);
     let until: f64 = until
@@ -87,9 +90,7 @@ fn run(args: &[String]) -> Result<(), String> {
             header.frame,
             header.frame_times.clone(),
         );
-        let tmp = out.with_extension("ckpt.tmp");
-        std::fs::write(&tmp, froth_io::checkpoint::encode(&h, &state))
-            .and_then(|()| std::fs::rename(&tmp, &out))
+        froth_io::write_atomic(&out, &froth_io::checkpoint::encode(&h, &state))
             .map_err(|e| format!("save={}: {e}", out.display()))?;
         println!("saved {}", out.display());
     }
