@@ -3,11 +3,13 @@
 //! squeeze depends on (docs/reproduction.md, "Long steps squeezed the floor and the corner").
 //!
 //!     cargo run --release -p froth-scene --example step_on -- \
-//!         RUN_DIR/checkpoints/frame_00102.ckpt 3.5 time_step.max=0.0005 [save=OUT.ckpt]
+//!         RUN_DIR/checkpoints/frame_00102.ckpt 3.5 time_step.max=0.0005 [save=OUT.ckpt] [threads=N]
 //!
-//! A checkpoint resumes only with the scene it was written with (`froth run --resume`); this
-//! tool is for experiments: it writes no frames, only, with `save=OUT.ckpt`, the state it
-//! reached (with the changed scene, so this tool can step it on again). Each line: the time,
+//! With no KEY=VALUE it steps the checkpoint's own scene on, as `froth run --resume` would,
+//! watching each step (threads=N: worker threads, 0 or none given: every core). A checkpoint
+//! resumes only with the scene it was written with; this tool is for experiments: it writes no
+//! frames, only, with `save=OUT.ckpt`, the state it reached (with the changed scene, so this
+//! tool can step it on again). Each line: the time,
 //! the step, the densest particle (over the rest density) and the fastest, each with its
 //! distance from the z axis and its height [mm], and how many particles are over 3 %. The last
 //! line gives the worst.
@@ -18,7 +20,8 @@ use std::process::ExitCode;
 fn run(args: &[String]) -> Result<(), String> {
     let [path, until, sets @ ..] = args else {
         return Err(
-            "usage: step_on CHECKPOINT UNTIL_SECONDS [KEY=VALUE ...] [save=OUT.ckpt]".into(),
+            "usage: step_on CHECKPOINT UNTIL_SECONDS [KEY=VALUE ...] [save=OUT.ckpt] [threads=N]"
+                .into(),
         );
     };
     let path = PathBuf::from(path);
@@ -29,9 +32,15 @@ fn run(args: &[String]) -> Result<(), String> {
         .iter()
         .find_map(|s| s.strip_prefix("save="))
         .map(PathBuf::from);
+    let threads = match sets.iter().find_map(|s| s.strip_prefix("threads=")) {
+        None => 0,
+        Some(n) => n
+            .parse::<usize>()
+            .map_err(|_| format!("threads={n}: allowed a whole number, 0 for every core"))?,
+    };
     let overrides = sets
         .iter()
-        .filter(|s| !s.starts_with("save="))
+        .filter(|s| !s.starts_with("save=") && !s.starts_with("threads="))
         .map(|s| {
             s.split_once('=')
                 .map(|(k, v)| (k.to_string(), v.to_string()))
@@ -41,7 +50,7 @@ fn run(args: &[String]) -> Result<(), String> {
     let (header, state) = froth_io::checkpoint::read(&path).map_err(|e| e.to_string())?;
     let scene = froth_scene::load_str(&header.scene, &path, &overrides, false)
         .map_err(|e| e.to_string())?;
-    let params = froth_scene::build(&scene, 0, None).map_err(|e| e.to_string())?;
+    let params = froth_scene::build(&scene, threads, None).map_err(|e| e.to_string())?;
     let mut w = froth_core::World::restore(params, state).map_err(|e| e.to_string())?;
     if until.is_nan() || until <= w.time() {
         return Err(format!(
